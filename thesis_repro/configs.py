@@ -1,0 +1,48 @@
+"""Every number the thesis gives for Environment 1, once, with the table it comes from.
+
+Configs are frozen dataclasses; quick variants for tests come from `dataclasses.replace`.
+"""
+import dataclasses
+
+
+@dataclasses.dataclass(frozen=True)
+class ExperienceConfig:
+    """Experience samples by random interaction (Table 5.1, Algorithm 5).
+
+    The step cap of Table 5.1 (18 for 3x3, 50 for 5x5) is `2 x cells`; it lives in
+    `envs.maze.step_cap` and is written to every run record.
+    """
+    train_episodes: int  # Table 5.1 'number of episodes train set'
+    test_episodes: int  # Sec 5.2.1: 'the test set contains half of the number of episodes'
+
+
+@dataclasses.dataclass(frozen=True)
+class ModelTrainConfig:
+    """Training of the transition and reward models, GNN and NN alike (Table 5.2)."""
+    random_maze_epochs: int  # Table 5.2 'number of epochs' (random mazes, Sec 6.2)
+    fixed_maze_epochs: int  # Sec 5.2.1: 'The number of training epochs is set to 100'
+    batch_size: int  # Table 5.2 'batch size'
+    hidden_size: int  # Table 5.2 'Hidden units' (H of Fig 4.2, 4.3)
+    lr_transition: float  # Table 5.2 'learning rate transition model'
+    lr_reward: float  # Table 5.2 'learning rate reward model'
+
+    @property
+    def learning_rates(self):
+        return {"transition": self.lr_transition, "reward": self.lr_reward}
+
+
+# Table 5.1, by maze size.
+EXPERIENCE = {
+    3: ExperienceConfig(train_episodes=60, test_episodes=30),
+    5: ExperienceConfig(train_episodes=100, test_episodes=50),
+}
+
+# Table 5.2, by maze size.
+MODEL_TRAINING = {
+    3: ModelTrainConfig(random_maze_epochs=300, fixed_maze_epochs=100, batch_size=16,
+                        hidden_size=128, lr_transition=5e-4, lr_reward=5e-4),
+    5: ModelTrainConfig(random_maze_epochs=300, fixed_maze_epochs=100, batch_size=32,
+                        hidden_size=128, lr_transition=5e-4, lr_reward=5e-4),
+}
+
+THESIS_SEED = 1  # Sec 6.2: seed(1) for Python, NumPy and TensorFlow

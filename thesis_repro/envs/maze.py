@@ -1,0 +1,181 @@
+"""Environment 1 of the thesis: the 2D grid maze (Sec 5.1.2, 5.2.1, Fig 5.1, 5.5)."""
+import gym
+import numpy as np
+from gym import spaces
+
+# Action ids (Sec 5.1.2): four cardinal moves, no rotation.
+LEFT, RIGHT, UP, DOWN = 0, 1, 2, 3
+ACTION_NAMES = ("left", "right", "up", "down")
+MOVES = ((-1, 0), (1, 0), (0, -1), (0, 1))  # (dx, dy) per action; y grows downwards
+NUM_ACTIONS = len(MOVES)
+
+# Reward of Eq 5.1.
+REWARD_TARGET = 0.0
+REWARD_STEP = -1.0
+
+# Fig 5.5, from the author's maze_definition.py (SPEC section 1); start (0, 0) and
+# target (size-1, size-1). Obstacles are listed in row-major order.
+LAYOUTS = {
+    "3x3_no_rooms": dict(size=3, obstacles=(), start=(0, 0), target=(2, 2)),
+    "3x3_2_rooms": dict(size=3, obstacles=((0, 1), (2, 1)), start=(0, 0), target=(2, 2)),
+    "5x5_no_rooms": dict(size=5, obstacles=(), start=(0, 0), target=(4, 4)),
+    "5x5_2_rooms": dict(size=5, obstacles=((0, 2), (1, 2), (3, 2), (4, 2)),
+                        start=(0, 0), target=(4, 4)),
+}
+
+
+def step_cap(size):
+    """Episode cap of Table 5.1: 2 x number of cells (18 for 3x3, 50 for 5x5)."""
+    return 2 * size * size
+
+
+class Maze(gym.Env):
+    """A square grid maze with obstacles, a target and one agent.
+
+    ## Description
+    The agent stands on a cell of a `size x size` grid and must reach the target cell.
+    Coordinates are `(x, y) = (column, row)` with the origin at the top-left cell.
+
+    ## Action space
+    `Discrete(4)`: `0` left (x-1), `1` right (x+1), `2` up (y-1), `3` down (y+1).
+    A move off the grid or into an obstacle leaves the agent where it is.
+
+    ## Observation space
+    A float32 array of shape `(n_objects, 2)` holding the `(x, y)` of every object,
+    ordered `[obstacles in the order given..., target, agent]` (Fig 4.1).
+
+    ## Rewards (Eq 5.1)
+    `R(s, a) = 0` when the move reaches the target, `-1` otherwise (bumps included).
+
+    ## Termination
+    `done` on reaching the target, or after `2 x size x size` steps (Table 5.1);
+    `info['truncated']` is True only in the second case.
+
+    ## Configurations
+    `LAYOUTS` holds the four evaluation mazes of Fig 5.5; `random_layout` draws the
+    random mazes of Algorithm 5.
+    """
+
+    metadata = {"render.modes": []}
+
+    def __init__(self, size, obstacles=(), start=(0, 0), target=None):
+        if not isinstance(size, (int, np.integer)) or isinstance(size, bool) or size < 2:
+            raise ValueError("size must be an integer of at least 2, got %r" % (size,))
+        self.size = int(size)
+        self.obstacles = tuple(self._check_position(p, "obstacle") for p in obstacles)
+        self.start = self._check_position(start, "start")
+        self.target = self._check_position(
+            (size - 1, size - 1) if target is None else target, "target")
+        named = [("obstacle %s" % (p,), p) for p in self.obstacles]
+        named += [("start", self.start), ("target", self.target)]
+        seen = {}
+        for name, position in named:
+            if position in seen:
+                raise ValueError("positions must not overlap: %s and %s are both at %s"
+                                 % (seen[position], name, position))
+            seen[position] = name
+        self._blocked = frozenset(self.obstacles)
+        self.max_steps = step_cap(self.size)
+        self.action_space = spaces.Discrete(NUM_ACTIONS)
+        self.observation_space = spaces.Box(
+            low=0, high=self.size - 1, shape=(len(self.obstacles) + 2, 2), dtype=np.float32)
+        self.agent = self.start
+        self.steps = 0
+
+    def _check_position(self, position, what):
+        try:
+            x, y = (int(v) for v in position)
+        except (TypeError, ValueError):
+            raise ValueError("%s must be an (x, y) pair of integers, got %r" % (what, position))
+        if (x, y) != tuple(position) or not (0 <= x < self.size and 0 <= y < self.size):
+            raise ValueError("%s %r is off the %dx%d grid (0 <= x, y <= %d)"
+                             % (what, tuple(position), self.size, self.size, self.size - 1))
+        return (x, y)
+
+    @property
+    def n_objects(self):
+        return len(self.obstacles) + 2
+
+    def free_cells(self):
+        """Cells the agent can stand on, in row-major order, target included."""
+        return [(x, y) for y in range(self.size) for x in range(self.size)
+                if (x, y) not in self._blocked]
+
+    def state(self, agent=None):
+        """The object-position state of Fig 4.1, with the agent at `agent` (default: now)."""
+        agent = self.agent if agent is None else agent
+        return np.array(self.obstacles + (self.target, agent), dtype=np.float32).reshape(-1, 2)
+
+    def move(self, position, action):
+        """Where `action` takes an agent standing at `position` (bumps stay put)."""
+        if action not in range(NUM_ACTIONS):
+            raise ValueError("action must be one of 0 left, 1 right, 2 up, 3 down; got %r"
+                             % (action,))
+        dx, dy = MOVES[action]
+        x, y = position[0] + dx, position[1] + dy
+        if not (0 <= x < self.size and 0 <= y < self.size) or (x, y) in self._blocked:
+            return position
+        return (x, y)
+
+    def reward(self, next_position):
+        """Eq 5.1: 0 for reaching the target, -1 for every other step."""
+        return REWARD_TARGET if next_position == self.target else REWARD_STEP
+
+    def reset(self, agent=None):
+        """Put the agent on `start` (or on the free cell `agent`) and return the state."""
+        agent = self.start if agent is None else self._check_position(agent, "agent")
+        if agent in self._blocked or agent == self.target:
+            raise ValueError("agent must start on a free, non-target cell, got %s" % (agent,))
+        self.agent = agent
+        self.steps = 0
+        return self.state()
+
+    def step(self, action):
+        if isinstance(action, (bool, np.bool_)) or not isinstance(action, (int, np.integer)):
+            raise ValueError("action must be an integer 0-3 (0 left, 1 right, 2 up, 3 down); "
+                             "got %r" % (action,))
+        self.agent = self.move(self.agent, int(action))
+        self.steps += 1
+        reached = self.agent == self.target
+        truncated = not reached and self.steps >= self.max_steps
+        return self.state(), self.reward(self.agent), reached or truncated, \
+            {"truncated": truncated}
+
+    def render(self, mode="human"):
+        raise NotImplementedError("Maze has no renderer; see thesis_repro.plots")
+
+
+def layout_key(layout):
+    """What makes two layouts the same maze: the obstacle set and the target."""
+    return frozenset(map(tuple, layout["obstacles"])), tuple(layout["target"])
+
+
+def random_layout(size, n_obstacles, rng, exclude=()):
+    """Draw a random maze as in Algorithm 5: obstacles, start and target on distinct cells.
+
+    Args:
+      size: grid side.
+      n_obstacles: number of obstacles (that of the size's 2-room layout, or 0).
+      rng: a `numpy.random.RandomState`; the only source of randomness.
+      exclude: layouts (dicts like `LAYOUTS` values) that must not be drawn. A draw
+        matches an excluded layout when it has the same obstacle set and target
+        (DEVIATIONS.md, Sec 5.2.1).
+
+    Returns:
+      A layout dict with keys size, obstacles (row-major), start, target.
+    """
+    if not isinstance(rng, np.random.RandomState):
+        raise TypeError("rng must be a numpy.random.RandomState, got %r" % (type(rng),))
+    if not 0 <= n_obstacles <= size * size - 2:
+        raise ValueError("n_obstacles must be in 0..%d for a %dx%d grid, got %r"
+                         % (size * size - 2, size, size, n_obstacles))
+    excluded = {layout_key(layout) for layout in exclude}
+    for _ in range(10000):
+        cells = rng.choice(size * size, n_obstacles + 2, replace=False)
+        positions = [(int(c % size), int(c // size)) for c in cells]
+        obstacles = tuple(sorted(positions[:n_obstacles], key=lambda p: (p[1], p[0])))
+        layout = dict(size=size, obstacles=obstacles, start=positions[-2],
+                      target=positions[-1])
+        if layout_key(layout) not in excluded:
+            return layout
+    raise RuntimeError("could not draw a layout outside the excluded ones")

@@ -1,0 +1,102 @@
+"""GNN transition and reward models (Sec 4.1, Eq 4.3-4.5, Fig 4.2), from graph_nets blocks.
+
+The state is a fully connected graph with one node per object (Fig 4.1b). Edges run
+from sender j to receiver i, so `h_ij` is summed at node i as in Eq 4.4. graph_nets
+concatenates `[receiver, sender]` for an edge and `[aggregated edges, node]` for a
+node: the same inputs as Eq 4.3 and 4.4 in another order of weight rows.
+"""
+import sonnet as snt
+import tensorflow as tf
+from graph_nets import blocks, graphs
+
+from thesis_repro.envs.encoding import fully_connected_edges
+from thesis_repro.models.actions import node_actions
+from thesis_repro.models.mlp import mlp_model_fn
+
+GNN_HIDDEN_LAYERS = 2  # Fig 4.2: two hidden layers per update function
+
+
+def states_to_graphs(states):
+    """`[B, N, D]` node features -> a fully connected `GraphsTuple` without self loops.
+
+    Edges are receiver-major (`encoding.fully_connected_edges`), so the receivers of
+    the batch are sorted and Eq 4.4's sum can use the sorted `segment_sum`, whose
+    gradient is a single gather (see `sum_received`).
+    """
+    _, n_objects, node_dim = states.get_shape().as_list()
+    batch = tf.shape(states)[0]
+    senders, receivers = fully_connected_edges(n_objects)
+    offsets = tf.range(batch)[:, None] * n_objects  # [B, 1]: first node of each graph
+    return graphs.GraphsTuple(
+        nodes=tf.reshape(states, [-1, node_dim]), edges=None, globals=None,
+        senders=tf.reshape(offsets + senders[None, :], [-1]),
+        receivers=tf.reshape(offsets + receivers[None, :], [-1]),
+        n_node=tf.fill([batch], n_objects), n_edge=tf.fill([batch], len(senders)))
+
+
+def sum_received(edges, receivers, num_nodes):
+    """`sum_j h_ij` of Eq 4.4 for receivers in sorted order (every node receives N-1 edges)."""
+    del num_nodes  # every node is a receiver, so segment_sum yields all of them
+    return tf.math.segment_sum(edges, receivers)
+
+
+class _MessagePassing(snt.AbstractModule):
+    """Eq 4.3 and 4.4: `h_ij = f_edge([s_i, s_j])`, `f_node([s_i, a_i, sum_j h_ij])`."""
+
+    def __init__(self, node_dim, num_actions, hidden_size, action_nodes, name):
+        super(_MessagePassing, self).__init__(name=name)
+        self._num_actions = num_actions
+        self._action_nodes = action_nodes
+        with self._enter_variable_scope():
+            self._edge_block = blocks.EdgeBlock(
+                edge_model_fn=mlp_model_fn(hidden_size, GNN_HIDDEN_LAYERS, hidden_size),
+                use_edges=False, use_receiver_nodes=True, use_sender_nodes=True,
+                use_globals=False)
+            self._node_block = blocks.NodeBlock(
+                node_model_fn=mlp_model_fn(hidden_size, GNN_HIDDEN_LAYERS, node_dim),
+                use_received_edges=True, use_sent_edges=False, use_nodes=True,
+                use_globals=False, received_edges_reducer=sum_received)
+
+    def _build(self, states, actions):
+        """Args: states `[B, N, D]`, actions `[B]` int. Returns the graph after Eq 4.4."""
+        graph = states_to_graphs(states)
+        graph = self._edge_block(graph)  # Eq 4.3: h_ij = f_edge([s_i, s_j])
+        a = node_actions(actions, states.get_shape().as_list()[1], self._num_actions,
+                         self._action_nodes)
+        graph = graph.replace(nodes=tf.concat(
+            [graph.nodes, tf.reshape(a, [-1, self._num_actions])], axis=-1))
+        return self._node_block(graph)  # Eq 4.4: f_node([s_i, a_i, sum_j h_ij])
+
+
+class GNNTransition(snt.AbstractModule):
+    """`delta_s = T(s, a; theta_GNN)` (Eq 4.3, 4.4); the next state is `s + delta_s`."""
+
+    def __init__(self, node_dim, num_actions, hidden_size, action_nodes="agent",
+                 name="gnn_transition"):
+        super(GNNTransition, self).__init__(name=name)
+        with self._enter_variable_scope():
+            self._core = _MessagePassing(node_dim, num_actions, hidden_size, action_nodes,
+                                         name="message_passing")
+
+    def _build(self, states, actions):
+        """Args: states `[B, N, D]`, actions `[B]`. Returns delta_s `[B, N, D]`."""
+        return tf.reshape(self._core(states, actions).nodes, tf.shape(states))
+
+
+class GNNReward(snt.AbstractModule):
+    """`r = R(s, a; theta_GNN)`: Eq 4.3, 4.4, then Eq 4.5 `f_global([sum h_i, sum h_ij])`."""
+
+    def __init__(self, node_dim, num_actions, hidden_size, action_nodes="agent",
+                 name="gnn_reward"):
+        super(GNNReward, self).__init__(name=name)
+        with self._enter_variable_scope():
+            self._core = _MessagePassing(node_dim, num_actions, hidden_size, action_nodes,
+                                         name="message_passing")
+            self._global_block = blocks.GlobalBlock(
+                global_model_fn=mlp_model_fn(hidden_size, GNN_HIDDEN_LAYERS, 1),
+                use_edges=True, use_nodes=True, use_globals=False)
+
+    def _build(self, states, actions):
+        """Args: states `[B, N, D]`, actions `[B]`. Returns the reward `[B]`."""
+        graph = self._global_block(self._core(states, actions))  # Eq 4.5
+        return tf.squeeze(graph.globals, axis=-1)

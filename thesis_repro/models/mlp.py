@@ -1,0 +1,50 @@
+"""The one MLP factory behind every GNN update function and the NN (Fig 4.2, 4.3)."""
+import functools
+import math
+
+import sonnet as snt
+import tensorflow as tf
+
+
+def hidden_initializers(fan_in):
+    """Hidden layers: truncated normal, mean 0, stddev sqrt(2 / fan_in); bias 0 (Fig 4.2)."""
+    return {"w": tf.truncated_normal_initializer(stddev=math.sqrt(2.0 / fan_in)),
+            "b": tf.zeros_initializer()}
+
+
+OUTPUT_INITIALIZERS = {"w": tf.zeros_initializer(), "b": tf.zeros_initializer()}  # Fig 4.2
+
+
+class MLP(snt.AbstractModule):
+    """`(Linear(H) - ReLU) x (L-1) - Linear(H) - LayerNorm - ReLU - Linear(out)`.
+
+    With `num_hidden_layers = 2` this is Fig 4.2 (f_edge, f_node, f_global); with 4 it
+    is the NN of Fig 4.3. The output layer starts at zero, so a fresh transition model
+    predicts no change.
+    """
+
+    def __init__(self, hidden_size, num_hidden_layers, output_size, name="mlp"):
+        super(MLP, self).__init__(name=name)
+        if num_hidden_layers < 1:
+            raise ValueError("num_hidden_layers must be at least 1, got %r" % num_hidden_layers)
+        self._hidden_size = hidden_size
+        self._num_hidden_layers = num_hidden_layers
+        self._output_size = output_size
+
+    def _build(self, inputs):
+        """Args: inputs `[B, in]`. Returns: `[B, output_size]`."""
+        outputs = inputs
+        for index in range(self._num_hidden_layers):
+            fan_in = outputs.get_shape().as_list()[-1]
+            outputs = snt.Linear(self._hidden_size, initializers=hidden_initializers(fan_in),
+                                 name="linear_%d" % index)(outputs)
+            if index == self._num_hidden_layers - 1:
+                outputs = snt.LayerNorm(name="layer_norm")(outputs)
+            outputs = tf.nn.relu(outputs)
+        return snt.Linear(self._output_size, initializers=OUTPUT_INITIALIZERS,
+                          name="linear_out")(outputs)
+
+
+def mlp_model_fn(hidden_size, num_hidden_layers, output_size):
+    """A `*_model_fn` factory in the graph_nets style: each call makes a fresh MLP."""
+    return functools.partial(MLP, hidden_size, num_hidden_layers, output_size)

@@ -1,0 +1,43 @@
+"""NN transition and reward models (Fig 4.3): one MLP on `[vector state, one-hot action]`."""
+import sonnet as snt
+import tensorflow as tf
+
+from thesis_repro.models.mlp import MLP
+
+NN_HIDDEN_LAYERS = 4  # Fig 4.3: four hidden layers
+
+
+def _inputs(states, actions, num_actions):
+    """`[B, N, D]`, `[B]` -> `[B, N * D + A]` (Fig 4.1c plus the one-hot action)."""
+    n, d = states.get_shape().as_list()[1:]
+    return tf.concat([tf.reshape(states, [-1, n * d]),
+                      tf.one_hot(actions, num_actions, dtype=tf.float32)], axis=-1)
+
+
+class NNTransition(snt.AbstractModule):
+    """`delta_s = T(s, a; theta_NN)`; the next state is `s + delta_s`."""
+
+    def __init__(self, num_actions, hidden_size, name="nn_transition"):
+        super(NNTransition, self).__init__(name=name)
+        self._num_actions = num_actions
+        self._hidden_size = hidden_size
+
+    def _build(self, states, actions):
+        """Args: states `[B, N, D]`, actions `[B]`. Returns delta_s `[B, N, D]`."""
+        n, d = states.get_shape().as_list()[1:]
+        mlp = MLP(self._hidden_size, NN_HIDDEN_LAYERS, n * d, name="mlp")
+        return tf.reshape(mlp(_inputs(states, actions, self._num_actions)), [-1, n, d])
+
+
+class NNReward(snt.AbstractModule):
+    """`r = R(s, a; theta_NN)`."""
+
+    def __init__(self, num_actions, hidden_size, name="nn_reward"):
+        super(NNReward, self).__init__(name=name)
+        self._num_actions = num_actions
+        self._hidden_size = hidden_size
+
+    def _build(self, states, actions):
+        """Args: states `[B, N, D]`, actions `[B]`. Returns the reward `[B]`."""
+        mlp = MLP(self._hidden_size, NN_HIDDEN_LAYERS, 1, name="mlp")
+        return tf.squeeze(mlp(_inputs(states, actions, self._num_actions)), axis=-1)

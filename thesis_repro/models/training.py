@@ -1,0 +1,133 @@
+"""Offline training of one environment model (Sec 4.1, Fig 4.4, Table 5.2) in TF1 graph mode.
+
+An `EnvironmentModel` owns a fresh `tf.Graph` with its graph-level seed, a `tf.Session`,
+a transition model and a reward model of one kind, an Adam optimiser for each, and a
+`tf.train.Saver` over the model variables. Both parts see the same batches.
+"""
+import os
+import time
+
+import numpy as np
+import tensorflow as tf
+
+from thesis_repro.models import make_models
+from thesis_repro.models.losses import reward_loss, transition_loss
+
+PARTS = ("transition", "reward")
+CHECKPOINT_NAME = "model.ckpt"
+
+
+def session_config():
+    """Fixed thread counts keep CPU results repeatable from run to run.
+
+    One thread per op and two ops at a time was the fastest setting measured for these
+    small matrices on the two-core machine (benchmarks/README.md).
+    """
+    return tf.ConfigProto(intra_op_parallelism_threads=1, inter_op_parallelism_threads=2)
+
+
+class EnvironmentModel(object):
+    """Transition and reward model of one kind (`'gnn'` or `'nn'`) with training and I/O.
+
+    Args:
+      kind: `'gnn'` or `'nn'`.
+      n_objects: nodes per state (N).
+      hidden_size: H of Fig 4.2 / 4.3.
+      learning_rates: `{'transition': lr, 'reward': lr}` (Table 5.2).
+      seed: graph-level TF seed (initial weights).
+      node_dim: features per node (2 for positions).
+      num_actions: size of the one-hot action.
+      action_nodes: where the GNN puts the action (`models.actions.ACTION_NODES`).
+    """
+
+    def __init__(self, kind, n_objects, hidden_size, learning_rates, seed, node_dim=2,
+                 num_actions=4, action_nodes="agent"):
+        self.kind, self.n_objects, self.node_dim = kind, n_objects, node_dim
+        self.graph = tf.Graph()
+        with self.graph.as_default():
+            tf.set_random_seed(seed)
+            self.states = tf.placeholder(tf.float32, [None, n_objects, node_dim], "states")
+            self.actions = tf.placeholder(tf.int32, [None], "actions")
+            self.next_states = tf.placeholder(tf.float32, [None, n_objects, node_dim],
+                                              "next_states")
+            self.rewards = tf.placeholder(tf.float32, [None], "rewards")
+            self.transition, self.reward = make_models(kind, node_dim, num_actions,
+                                                       hidden_size, action_nodes)
+            delta = self.transition(self.states, self.actions)
+            self.predicted_next_states = self.states + delta  # s' = s + T(s, a)
+            self.predicted_rewards = self.reward(self.states, self.actions)
+            self.losses = {
+                "transition": transition_loss(self.states, delta, self.next_states),  # Eq 4.1
+                "reward": reward_loss(self.predicted_rewards, self.rewards),  # Eq 4.2
+            }
+            modules = {"transition": self.transition, "reward": self.reward}
+            self.train_ops = {
+                part: tf.train.AdamOptimizer(learning_rates[part], name="adam_" + part)
+                .minimize(self.losses[part], var_list=modules[part].get_all_variables())
+                for part in PARTS}
+            self.model_variables = (self.transition.get_all_variables()
+                                    + self.reward.get_all_variables())
+            self.saver = tf.train.Saver(self.model_variables, max_to_keep=1)
+            self.session = tf.Session(graph=self.graph, config=session_config())
+            self.session.run(tf.global_variables_initializer())
+
+    def _feed(self, data, index=slice(None)):
+        return {self.states: data["states"][index], self.actions: data["actions"][index],
+                self.next_states: data["next_states"][index],
+                self.rewards: data["rewards"][index]}
+
+    def train_epoch(self, data, batch_size, rng):
+        """One pass over `data` in a random order; returns the summed batch losses (Sec 6.2)."""
+        order = rng.permutation(len(data["actions"]))
+        fetches = [self.losses, self.train_ops]
+        totals = dict.fromkeys(PARTS, 0.0)
+        for start in range(0, len(order), batch_size):
+            losses, _ = self.session.run(fetches, self._feed(data, order[start:start + batch_size]))
+            for part in PARTS:
+                totals[part] += float(losses[part])
+        return totals
+
+    def evaluate(self, data):
+        """Eq 4.1 and 4.2 over the whole of `data` at once (the thesis's test error)."""
+        return {part: float(v) for part, v in
+                self.session.run(self.losses, self._feed(data)).items()}
+
+    def predict(self, states, actions):
+        """Returns predicted next states `[B, N, D]` and rewards `[B]` as numpy arrays."""
+        return self.session.run([self.predicted_next_states, self.predicted_rewards],
+                                {self.states: states, self.actions: actions})
+
+    def fit(self, train, test, epochs, batch_size, rng, log=None, label=""):
+        """Train for `epochs`; returns the per-epoch curves and seconds per epoch."""
+        history = {"train_loss_" + p: [] for p in PARTS}
+        history.update({"test_error_" + p: [] for p in PARTS})
+        history["seconds"] = []
+        log_every = max(1, epochs // 10)
+        started = time.time()
+        for epoch in range(1, epochs + 1):
+            tick = time.time()
+            train_losses = self.train_epoch(train, batch_size, rng)
+            history["seconds"].append(time.time() - tick)
+            test_errors = self.evaluate(test)
+            for part in PARTS:
+                history["train_loss_" + part].append(train_losses[part])
+                history["test_error_" + part].append(test_errors[part])
+            if log is not None and (epoch % log_every == 0 or epoch == epochs):
+                log("%s epoch %d/%d  train T %.4g R %.4g  test T %.3g R %.3g  %.0fs"
+                    % (label, epoch, epochs, train_losses["transition"], train_losses["reward"],
+                       test_errors["transition"], test_errors["reward"], time.time() - started))
+        return history
+
+    def save(self, directory):
+        os.makedirs(directory, exist_ok=True)
+        self.saver.save(self.session, os.path.join(directory, CHECKPOINT_NAME),
+                        write_meta_graph=False, write_state=False)
+
+    def restore(self, directory):
+        path = os.path.join(directory, CHECKPOINT_NAME)
+        if not os.path.exists(path + ".index"):
+            raise FileNotFoundError("no checkpoint at %s (run experiment 5.2.1 first)" % path)
+        self.saver.restore(self.session, path)
+
+    def close(self):
+        self.session.close()
