@@ -76,14 +76,17 @@ class EnvironmentModel(object):
                 self.next_states: data["next_states"][index],
                 self.rewards: data["rewards"][index]}
 
-    def train_epoch(self, data, batch_size, rng):
-        """One pass over `data` in a random order; returns the summed batch losses (Sec 6.2)."""
+    def train_epoch(self, data, batch_size, rng, parts=PARTS):
+        """One pass over `data` in a random order; returns the summed batch losses (Sec 6.2).
+
+        `parts` limits training to the transition or the reward model (benchmarks).
+        """
         order = rng.permutation(len(data["actions"]))
-        fetches = [self.losses, self.train_ops]
-        totals = dict.fromkeys(PARTS, 0.0)
+        fetches = [{p: self.losses[p] for p in parts}, [self.train_ops[p] for p in parts]]
+        totals = dict.fromkeys(parts, 0.0)
         for start in range(0, len(order), batch_size):
             losses, _ = self.session.run(fetches, self._feed(data, order[start:start + batch_size]))
-            for part in PARTS:
+            for part in parts:
                 totals[part] += float(losses[part])
         return totals
 

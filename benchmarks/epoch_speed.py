@@ -1,0 +1,126 @@
+"""Seconds per training epoch of the GNN and NN models on random-maze data (Sec 6.1 timings).
+
+Not a test: run it on an otherwise idle machine,
+
+    .venv/bin/python benchmarks/epoch_speed.py
+
+and it writes results/benchmarks/epoch_speed.{json,md}: the median of several timed
+epochs per (maze, model, part) after one warm-up epoch, and where the 5x5 GNN
+transition step spends its time (per-op trace, grouped).
+"""
+import collections
+import os
+import sys
+import time
+
+import numpy as np
+import tensorflow as tf
+
+sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+from thesis_repro import configs  # noqa: E402
+from thesis_repro.experiments import common  # noqa: E402
+from thesis_repro.experiments.exp_5_2_1 import make_buffers  # noqa: E402
+from thesis_repro.models.training import EnvironmentModel  # noqa: E402
+
+THESIS_SECONDS = {  # Sec 6.1, NVIDIA Quadro P1000 laptop GPU, per epoch
+    "3x3": {"nn": 0.1, "gnn": 1.0}, "5x5": {"nn": 0.5, "gnn": 4.0}}
+TARGET_5X5_GNN_TRANSITION = 0.6  # issue 2: seconds per epoch on two CPU cores
+TIMED_EPOCHS = 7
+OUT = os.path.join("results", "benchmarks")
+
+
+def time_epochs(model, data, batch_size, parts):
+    rng = np.random.RandomState(0)
+    model.train_epoch(data, batch_size, rng, parts)  # warm-up
+    seconds = []
+    for _ in range(TIMED_EPOCHS):
+        tick = time.perf_counter()
+        model.train_epoch(data, batch_size, rng, parts)
+        seconds.append(time.perf_counter() - tick)
+    return float(np.median(seconds))
+
+
+GROUPS = (("edge MLP matmuls", ("edge_block/mlp/linear",), ("MatMul",)),
+          ("edge MLP LayerNorm", ("edge_block/mlp/layer_norm",), ()),
+          ("edge MLP other (bias, ReLU)", ("edge_block/mlp",), ()),
+          ("sum over received edges", ("received_edges", "edge_block/broadcast",
+                                       "GatherV2", "SegmentSum"), ()),
+          ("node MLP", ("node_block/mlp",), ()),
+          ("Adam updates", ("Adam", "adam"), ()))
+
+
+def profile_step(model, data, batch_size, repeats=30):
+    """Time per op group of one GNN transition training step (single-op trace)."""
+    feed = model._feed(data, slice(0, batch_size))
+    op = model.train_ops["transition"]
+    options = tf.RunOptions(trace_level=tf.RunOptions.FULL_TRACE)
+    totals = collections.Counter()
+    for _ in range(repeats):
+        metadata = tf.RunMetadata()
+        model.session.run(op, feed, options=options, run_metadata=metadata)
+        for node in metadata.step_stats.dev_stats[0].node_stats:
+            micros = node.op_end_rel_micros - node.op_start_rel_micros
+            totals[_group(node.node_name, node.timeline_label)] += micros
+    tick = time.perf_counter()
+    for _ in range(repeats):
+        model.session.run(op, feed)
+    wall = (time.perf_counter() - tick) / repeats * 1e6
+    groups = {name: totals[name] / repeats for name in totals}
+    return {"wall_microseconds_per_step": wall, "op_microseconds_per_step": groups}
+
+
+def _group(node_name, label):
+    for name, scopes, kinds in GROUPS:
+        if any(s in node_name for s in scopes) and (not kinds or any(k in label for k in kinds)):
+            return name
+    return "graph construction, loss and the rest"
+
+
+def main():
+    rows, profile = [], None
+    for layout_name in ("3x3_2_rooms", "5x5_2_rooms"):
+        size = int(layout_name[0])
+        train = make_buffers("random", layout_name, configs.EXPERIENCE[size],
+                             configs.THESIS_SEED)["train"]
+        training = configs.MODEL_TRAINING[size]
+        for kind in ("gnn", "nn"):
+            model = EnvironmentModel(kind, train["states"].shape[1], training.hidden_size,
+                                     training.learning_rates, seed=0)
+            for parts in (("transition",), ("reward",), ("transition", "reward")):
+                seconds = time_epochs(model, train, training.batch_size, parts)
+                rows.append({"maze": layout_name[:3], "model": kind, "parts": "+".join(parts),
+                             "samples": len(train["actions"]),
+                             "batch_size": training.batch_size,
+                             "steps_per_epoch": -(-len(train["actions"]) // training.batch_size),
+                             "seconds_per_epoch": seconds,
+                             "thesis_seconds_per_epoch_gpu":
+                                 THESIS_SECONDS[layout_name[:3]][kind]})
+                print("%s %-3s %-17s %.3f s/epoch" % (layout_name[:3], kind, "+".join(parts),
+                                                      seconds), flush=True)
+            if kind == "gnn" and size == 5:
+                profile = profile_step(model, train, training.batch_size)
+            model.close()
+    os.makedirs(OUT, exist_ok=True)
+    record = common.run_record("benchmark", None, configs.THESIS_SEED, quick=False,
+                               rows=rows, gnn_5x5_transition_step_profile=profile,
+                               target_5x5_gnn_transition_seconds=TARGET_5X5_GNN_TRANSITION,
+                               cpu_count=os.cpu_count())
+    common.write_json(os.path.join(OUT, "epoch_speed.json"), record)
+    with open(os.path.join(OUT, "epoch_speed.md"), "w") as md:
+        md.write("| maze | model | trained part | samples | s/epoch here (CPU) | "
+                 "thesis s/epoch (GPU) |\n|---|---|---|---|---|---|\n")
+        for r in rows:
+            md.write("| %s | %s | %s | %d | %.3f | %s |\n" % (
+                r["maze"], r["model"].upper(), r["parts"], r["samples"],
+                r["seconds_per_epoch"], r["thesis_seconds_per_epoch_gpu"]))
+        md.write("\nWhere one 5x5 GNN transition training step spends its time "
+                 "(wall %.0f us per step):\n\n| op group | us per step |\n|---|---|\n"
+                 % profile["wall_microseconds_per_step"])
+        for name, micros in sorted(profile["op_microseconds_per_step"].items(),
+                                   key=lambda item: -item[1]):
+            md.write("| %s | %.0f |\n" % (name, micros))
+    print("wrote %s" % OUT)
+
+
+if __name__ == "__main__":
+    main()

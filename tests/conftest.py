@@ -1,0 +1,16 @@
+import os
+import sys
+
+sys.path.insert(0, os.path.dirname(__file__))  # tests/reference.py
+sys.path.insert(0, os.path.dirname(os.path.dirname(__file__)))  # run_experiments.py
+
+import pytest  # noqa: E402
+
+
+@pytest.fixture(scope="session")
+def quick_5_2_1(tmp_path_factory):
+    """One quick driver run of 5.2.1 (seed 1), shared by the driver and regression tests."""
+    import run_experiments
+    root = tmp_path_factory.mktemp("quick")
+    assert run_experiments.main(["--experiment", "5.2.1", "--quick", "--out", str(root)]) == 0
+    return root / "5.2.1"

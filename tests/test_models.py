@@ -1,0 +1,167 @@
+"""Structure, equations, losses, training and determinism of the environment models."""
+import numpy as np
+import pytest
+import tensorflow as tf
+
+import reference
+from thesis_repro.envs import LAYOUTS
+from thesis_repro.envs.experience import every_transition
+from thesis_repro.models.losses import mse
+from thesis_repro.models.training import EnvironmentModel
+
+LR = {"transition": 1e-3, "reward": 1e-3}
+H = 128
+
+
+def _model(kind, n_objects=4, hidden=H, seed=0):
+    return EnvironmentModel(kind, n_objects, hidden, LR, seed=seed)
+
+
+def _shapes(model):
+    return {v.name[:-2]: v.shape.as_list() for v in model.model_variables}
+
+
+def _mlp_shapes(scope, fan_in, out, hidden_layers, h=H):
+    shapes = {scope + "layer_norm/beta": [h], scope + "layer_norm/gamma": [h],
+              scope + "linear_out/w": [h, out], scope + "linear_out/b": [out]}
+    for i in range(hidden_layers):
+        shapes[scope + "linear_%d/w" % i] = [fan_in if i == 0 else h, h]
+        shapes[scope + "linear_%d/b" % i] = [h]
+    return shapes
+
+
+def test_gnn_variables_match_fig_4_2():
+    expected = {}
+    for model in ("gnn_transition", "gnn_reward"):
+        mp = model + "/message_passing/"
+        expected.update(_mlp_shapes(mp + "edge_block/mlp/", 2 * 2, H, 2))  # [s_i, s_j]
+        expected.update(_mlp_shapes(mp + "node_block/mlp/", 2 + 4 + H, 2, 2))  # [s, a, sum h]
+    expected.update(_mlp_shapes("gnn_reward/global_block/mlp/", 2 + H, 1, 2))  # Eq 4.5
+    assert _shapes(_model("gnn")) == expected
+
+
+def test_nn_variables_match_fig_4_3():
+    n_objects = 4
+    expected = _mlp_shapes("nn_transition/mlp/", 2 * n_objects + 4, 2 * n_objects, 4)
+    expected.update(_mlp_shapes("nn_reward/mlp/", 2 * n_objects + 4, 1, 4))
+    assert _shapes(_model("nn", n_objects)) == expected
+
+
+@pytest.mark.parametrize("kind", ["gnn", "nn"])
+def test_initialisation(kind):
+    model = _model(kind)
+    batch = every_transition(LAYOUTS["3x3_2_rooms"])
+    next_states, rewards = model.predict(batch["states"], batch["actions"])
+    np.testing.assert_array_equal(next_states, batch["states"])  # T(s, a) = 0
+    np.testing.assert_array_equal(rewards, 0.0)
+    values = dict(zip(_shapes(model), model.session.run(model.model_variables)))
+    for name, value in values.items():
+        if name.endswith("/w") and "linear_out" not in name:
+            fan_in = value.shape[0]  # truncated normal, stddev sqrt(2 / fan_in)
+            assert abs(value.mean()) < 0.1 * np.sqrt(2.0 / fan_in)
+            assert np.abs(value).max() <= 2 * np.sqrt(2.0 / fan_in) + 1e-6
+            assert 0.6 < value.std() / np.sqrt(2.0 / fan_in) < 1.0  # truncation shrinks it
+        elif name.endswith("gamma"):
+            np.testing.assert_array_equal(value, 1.0)
+        else:  # biases, output layers, LayerNorm offsets
+            np.testing.assert_array_equal(value, 0.0)
+
+
+def _randomise(model, seed=0):
+    """Give every variable random values, so that outputs are not trivially zero."""
+    rng = np.random.RandomState(seed)
+    with model.graph.as_default():
+        for v in model.model_variables:
+            v.load(rng.normal(0, 0.5, v.shape.as_list()).astype(np.float32), model.session)
+    return {v.name[:-2]: value for v, value in
+            zip(model.model_variables, model.session.run(model.model_variables))}
+
+
+@pytest.mark.parametrize("kind", ["gnn", "nn"])
+def test_models_compute_the_thesis_equations(kind):
+    model = _model(kind, hidden=8)
+    params = _randomise(model)
+    batch = every_transition(LAYOUTS["3x3_2_rooms"])
+    next_states, rewards = model.predict(batch["states"], batch["actions"])
+    for k in range(0, len(batch["actions"]), 5):
+        s, action = batch["states"][k].astype(np.float64), batch["actions"][k]
+        if kind == "gnn":
+            a = np.zeros((4, 4))
+            a[-1, action] = 1.0  # the action sits on the agent node
+            delta, reward = reference.gnn_transition(params, s, a), \
+                reference.gnn_reward(params, s, a)
+        else:
+            delta = reference.nn(params, "nn_transition/", s, action).reshape(4, 2)
+            reward = reference.nn(params, "nn_reward/", s, action)[0]
+        np.testing.assert_allclose(next_states[k], s + delta, rtol=1e-4, atol=1e-4)
+        np.testing.assert_allclose(rewards[k], reward, rtol=1e-4, atol=1e-4)
+
+
+def test_gnn_is_equivariant_to_permuting_the_non_agent_nodes():
+    model = _model("gnn", n_objects=6, hidden=16)
+    _randomise(model, seed=1)
+    batch = every_transition(LAYOUTS["5x5_2_rooms"])
+    permutation = [3, 0, 4, 2, 1, 5]  # obstacles and target shuffled, agent kept last
+    states, actions = batch["states"], batch["actions"]
+    next_states, rewards = model.predict(states, actions)
+    permuted_next, permuted_rewards = model.predict(states[:, permutation], actions)
+    deltas = next_states - states
+    np.testing.assert_allclose(permuted_next - states[:, permutation], deltas[:, permutation],
+                               rtol=1e-4, atol=1e-5)
+    np.testing.assert_allclose(permuted_rewards, rewards, rtol=1e-4, atol=1e-5)
+    assert np.abs(deltas).max() > 1e-2  # the check is not trivially about zeros
+
+
+def test_losses_match_a_numpy_reference():
+    model = _model("nn", hidden=8)
+    _randomise(model, seed=2)
+    batch = every_transition(LAYOUTS["3x3_2_rooms"])
+    losses = model.evaluate(batch)
+    next_states, rewards = model.predict(batch["states"], batch["actions"])
+    assert losses["transition"] == pytest.approx(mse(next_states, batch["next_states"]),
+                                                 rel=1e-5)  # Eq 4.1
+    assert losses["reward"] == pytest.approx(mse(rewards, batch["rewards"]), rel=1e-5)  # 4.2
+    assert losses["reward"] > 0.1 and losses["transition"] > 0.01
+
+
+@pytest.mark.parametrize("kind", ["gnn", "nn"])
+def test_training_lowers_the_loss(kind):
+    model = _model(kind, hidden=32)
+    batch = every_transition(LAYOUTS["3x3_2_rooms"])
+    before = model.evaluate(batch)
+    model.fit(batch, batch, epochs=30, batch_size=8, rng=np.random.RandomState(0))
+    after = model.evaluate(batch)
+    assert after["transition"] < 0.5 * before["transition"]
+    # The GNN reward learns slowly from its all-zero start (its inputs come from zero
+    # output layers), the behaviour Sec 6.2 reports; it must still go down.
+    assert after["reward"] < 0.9 * before["reward"]
+
+
+@pytest.mark.parametrize("kind", ["gnn", "nn"])
+def test_one_seed_gives_identical_numbers(kind, tmp_path):
+    batch = every_transition(LAYOUTS["3x3_2_rooms"])
+    runs = []
+    for _ in range(2):  # two independent models, graphs and sessions
+        model = _model(kind, hidden=16, seed=5)
+        history = model.fit(batch, batch, epochs=3, batch_size=8, rng=np.random.RandomState(9))
+        runs.append((history, model.predict(batch["states"], batch["actions"])))
+    for key in ("train_loss_transition", "train_loss_reward", "test_error_transition"):
+        assert runs[0][0][key] == runs[1][0][key]
+    np.testing.assert_array_equal(runs[0][1][0], runs[1][1][0])
+    other = _model(kind, hidden=16, seed=6)
+    other.fit(batch, batch, epochs=3, batch_size=8, rng=np.random.RandomState(9))
+    assert other.evaluate(batch)["transition"] != runs[0][0]["test_error_transition"][-1]
+
+
+def test_checkpoints_restore_the_same_predictions(tmp_path):
+    batch = every_transition(LAYOUTS["3x3_2_rooms"])
+    model = _model("gnn", hidden=16)
+    model.fit(batch, batch, epochs=2, batch_size=8, rng=np.random.RandomState(0))
+    model.save(str(tmp_path / "ckpt"))
+    restored = _model("gnn", hidden=16, seed=99)
+    restored.restore(str(tmp_path / "ckpt"))
+    for a, b in zip(model.predict(batch["states"], batch["actions"]),
+                    restored.predict(batch["states"], batch["actions"])):
+        np.testing.assert_array_equal(a, b)
+    with pytest.raises(FileNotFoundError, match="no checkpoint"):
+        restored.restore(str(tmp_path / "missing"))
