@@ -64,6 +64,14 @@ def main(argv=None):
             common.check_writable(targets[i], args.overwrite)
     except common.OutputExistsError as error:
         parser.error(str(error))
+    for position, i in enumerate(ids):
+        for needed in EXPERIMENTS[i].REQUIRES:
+            if needed not in ids[:position] and not os.path.isfile(
+                    os.path.join(root, needed, "run.json")):
+                parser.error("experiment %s needs the results of %s in %s; run --experiment "
+                             "%s first with the same --out and --quick"
+                             % (i, needed, os.path.join(root, needed), needed))
+    common.git_revision()  # the revision of the code this run loaded
     for i in ids:
         module = EXPERIMENTS[i]
         config = module.quick_config() if args.quick else module.Config()

@@ -14,3 +14,12 @@ def quick_5_2_1(tmp_path_factory):
     root = tmp_path_factory.mktemp("quick")
     assert run_experiments.main(["--experiment", "5.2.1", "--quick", "--out", str(root)]) == 0
     return root / "5.2.1"
+
+
+@pytest.fixture(scope="session")
+def quick_5_2_2(quick_5_2_1):
+    """A quick 5.2.2 run on the models of the quick 5.2.1 run."""
+    import run_experiments
+    root = quick_5_2_1.parent
+    assert run_experiments.main(["--experiment", "5.2.2", "--quick", "--out", str(root)]) == 0
+    return root / "5.2.2"

@@ -57,8 +57,8 @@ def _refused(capsys, argv):
 
 
 @pytest.mark.parametrize("argv, message", [
-    (["--experiment", "6.1"], "unknown experiment '6.1'; accepted: 5.2.1, all"),
-    (["--experiment", "5.2.3"], "not implemented yet; accepted: 5.2.1"),
+    (["--experiment", "6.1"], "unknown experiment '6.1'; accepted: 5.2.1, 5.2.2, all"),
+    (["--experiment", "5.2.3"], "not implemented yet; accepted: 5.2.1, 5.2.2, all"),
     (["--experiment", "5.2.1", "--seed", "-1"], "--seed must be a non-negative integer"),
     (["--experiment", "5.2.1", "--seed", "one"], "invalid int value"),
     (["--experiment", "5.2.1", "--workers", "0"], "--workers must be 1 or more"),
@@ -97,3 +97,25 @@ def test_a_failing_run_leaves_no_partial_results(tmp_path, monkeypatch):
 def test_plot_only_needs_a_finished_run(capsys, tmp_path):
     err = _refused(capsys, ["--experiment", "5.2.1", "--plot-only", "--out", str(tmp_path)])
     assert "--plot-only needs a finished run" in err
+
+
+def test_quick_5_2_2_writes_value_maps_and_the_generalisation_table(quick_5_2_2):
+    from thesis_repro.experiments.exp_5_2_2 import figures as figures_5_2_2
+    for name in figures_5_2_2.FIGURES:  # Fig 6.4, 6.5, 6.10-6.13, F.3, F.4
+        assert (quick_5_2_2 / (name + ".png")).stat().st_size > 10000
+    metrics = json.loads((quick_5_2_2 / "metrics.json").read_text())
+    for setting in SETTINGS:
+        assert set(metrics[setting]) == {"true", "gnn", "nn"}
+        assert set(metrics[setting]["gnn"]) >= {"value_mae", "greedy_optimal_share",
+                                                "reaches_target", "optimal_path"}
+    table = metrics["generalisation"]["5x5_2_rooms"]
+    assert len(table["mazes"]) == 2  # quick_config().unseen_layouts
+    assert set(table["summary"]["nn"]) == {"success_rate", "optimal_path_rate",
+                                           "greedy_optimal_share", "value_mae"}
+    assert "| 3x3_2_rooms | 2 | gnn |" in (quick_5_2_2 / "generalisation.md").read_text()
+
+
+def test_5_2_2_without_the_models_of_5_2_1_is_refused(capsys, tmp_path):
+    err = _refused(capsys, ["--experiment", "5.2.2", "--quick", "--out", str(tmp_path)])
+    assert "experiment 5.2.2 needs the results of 5.2.1" in err
+    assert os.listdir(str(tmp_path)) == []

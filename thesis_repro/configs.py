@@ -46,3 +46,24 @@ MODEL_TRAINING = {
 }
 
 THESIS_SEED = 1  # Sec 6.2: seed(1) for Python, NumPy and TensorFlow
+
+
+@dataclasses.dataclass(frozen=True)
+class DQNConfig:
+    """The DQN of Sec 5.2.2 (Fig 5.4, Algorithm 4, Table 5.3) and the settings it leaves out."""
+    epsilon_start: float = 0.8  # Table 5.3 'Exploration factor' 0.8 -> 0.05
+    epsilon_end: float = 0.05  # Table 5.3
+    epsilon_decay_fraction: float = 0.6  # Table 5.3 'Minimal epsilon after % episodes'
+    gamma: float = 0.90  # Table 5.3 'Discount factor'
+    learning_rate: float = 0.001  # Table 5.3
+    batch_size: int = 128  # Table 5.3
+    episodes: int = 100  # Table 5.3 'Number of episodes'
+    max_steps: int = 100  # Table 5.3 'Maximum steps per epoch' (per episode)
+    hidden_size: int = 128  # Fig 5.4 / Sec 5.2.2: two hidden layers of 128 ReLU units
+    # Not given by the thesis (DEVIATIONS.md, Sec 5.2.2):
+    replay_capacity: int = 10000  # holds every transition of a 100 x 100-step run
+    target_update_period: int = 50  # gradient steps between target-network copies
+    exploring_starts: bool = True  # each episode starts on a random free cell
+
+
+DQN = DQNConfig()

@@ -3,14 +3,15 @@
 Each module exposes `Config` (a frozen dataclass mirroring the thesis tables),
 `quick_config()`, `run(config, seed, out_dir, log, workers)` and `plot(out_dir)`.
 """
-from thesis_repro.experiments import exp_5_2_1
+from thesis_repro.experiments import exp_5_2_1, exp_5_2_2
 
 EXPERIMENTS = {
     "5.2.1": exp_5_2_1,
+    "5.2.2": exp_5_2_2,
 }
 
 # Ids of the thesis that have no module yet (SPEC section 0).
-PLANNED = ("5.2.2", "5.2.3", "5.2.4", "E")
+PLANNED = ("5.2.3", "5.2.4", "E")
 
 
 def select(experiment_id):

@@ -1,6 +1,7 @@
 """What every experiment shares: progress lines, run records and all-or-nothing output."""
 import contextlib
 import dataclasses
+import functools
 import json
 import os
 import platform
@@ -34,8 +35,13 @@ def package_versions():
     return versions
 
 
+@functools.lru_cache(maxsize=None)
 def git_revision():
-    """`HEAD`'s hash, with `+dirty` when the work tree has uncommitted changes."""
+    """`HEAD`'s hash, with `+dirty` when the code has uncommitted changes.
+
+    Cached: the driver asks once before any work, so a run records the revision of
+    the code it loaded, not of whatever the tree holds when it finishes.
+    """
     root = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
     try:
         head = subprocess.check_output(["git", "rev-parse", "HEAD"], cwd=root,

@@ -30,6 +30,7 @@ from thesis_repro.experiments.exp_5_2_1 import figures
 EXPERIMENT_ID = "5.2.1"
 REGIMES = ("fixed", "random")
 KINDS = ("gnn", "nn")
+REQUIRES = ()  # experiments whose results this one reads
 
 
 @dataclasses.dataclass(frozen=True)
@@ -154,3 +155,36 @@ def run(config, seed, out_dir, log, workers=1):
 def plot(out_dir):
     """Draw every figure of 5.2.1 from the stored data in `out_dir`."""
     figures.draw_all(out_dir)
+
+
+def load_model(results_dir, setting, kind):
+    """Restore a trained model of this experiment; returns `(EnvironmentModel, maze size)`.
+
+    Args:
+      results_dir: a finished 5.2.1 output folder (with run.json and checkpoints/).
+      setting: e.g. `'random_3x3_2_rooms'`; kind: `'gnn'` or `'nn'`.
+    """
+    from thesis_repro.models.training import EnvironmentModel
+    record_path = os.path.join(results_dir, "run.json")
+    if not os.path.isfile(record_path):
+        raise FileNotFoundError("no finished experiment 5.2.1 in %s (run it first: "
+                                "python run_experiments.py --experiment 5.2.1)" % results_dir)
+    training = common.read_json(record_path)["config"]["training"]
+    layout = LAYOUTS[setting.split("_", 1)[1]]
+    size = layout["size"]
+    model = EnvironmentModel(kind, n_objects=len(layout["obstacles"]) + 2,
+                             hidden_size=training[str(size)]["hidden_size"],
+                             learning_rates={"transition": 0.0, "reward": 0.0}, seed=0)
+    model.restore(os.path.join(results_dir, "checkpoints", setting, kind))
+    return model, size
+
+
+def training_configurations(results_dir, setting):
+    """The `(obstacle set, start, target)` of every training episode of `setting`."""
+    buffer = load_buffer(os.path.join(results_dir, "data", setting + "_train.npz"))
+    first = np.flatnonzero(np.r_[True, np.diff(buffer["episode"]) != 0])
+    keys = set()
+    for state in buffer["states"][first].astype(int):
+        cells = [tuple(p) for p in state.tolist()]
+        keys.add((frozenset(cells[:-2]), cells[-1], cells[-2]))
+    return keys

@@ -125,10 +125,13 @@ def draw_outliers(out_dir, path, setting="fixed_3x3_2_rooms"):
                    zorder=3)
         _grid(ax, layout["size"])
         before = tuple(int(v) for v in test["states"][worst, -1])
-        ax.set_title("%s: agent at %s moves %s;\ntrue agent %s, predicted (%.2f, %.2f)"
-                     % (KIND_LABELS[kind], before, ACTION_NAMES[test["actions"][worst]],
-                        tuple(int(v) for v in true[-1]), guess[-1, 0], guess[-1, 1]),
-                     fontsize=10)
+        ax.scatter([before[0]], [before[1]], s=220, facecolors="none", edgecolors="tab:red",
+                   linewidths=2, label="agent before the move", zorder=4)
+        ax.set_title("%s: agent at %s moves %s; true agent %s,\npredicted (%.3f, %.3f), "
+                     "squared error %.1e" % (
+                         KIND_LABELS[kind], before, ACTION_NAMES[test["actions"][worst]],
+                         tuple(int(v) for v in true[-1]), guess[-1, 0], guess[-1, 1],
+                         np.square(guess[-1] - true[-1]).sum()), fontsize=10)
         ax.legend(fontsize=8, loc="upper right")
     fig.tight_layout()
     fig.savefig(path, dpi=90)
