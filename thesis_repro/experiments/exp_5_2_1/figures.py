@@ -8,6 +8,8 @@
 | Fig 6.7 / 6.9 | the same for random 3x3 / 5x5 mazes |
 | Fig 6.3 | the worst agent prediction on the fixed 3x3 2-room test set, GNN and NN |
 | Fig F.5 | true next positions joined to the predictions, random 2-room mazes |
+
+`summary.md` tabulates the headline numbers of `metrics.json`.
 """
 import os
 
@@ -88,18 +90,25 @@ def draw_predictions(out_dir, regime, size, path):
         for col, kind in enumerate(("gnn", "nn")):
             ax = axes[row, col]
             test, predicted, _ = _load(out_dir, setting, kind)
-            for index, obj in enumerate(_object_kinds(predicted.shape[1])):
-                ax.scatter(predicted[:, index, 0], predicted[:, index, 1], s=9, alpha=0.5,
+            # the agent first, so that the static objects on the grid points stay visible
+            for index, obj in reversed(list(enumerate(_object_kinds(predicted.shape[1])))):
+                ax.scatter(predicted[:, index, 0], predicted[:, index, 1],
+                           s=14 if obj == "agent" else 6, alpha=0.5,
                            color=OBJECT_COLOURS[obj], label=obj)
             _grid(ax, size)
-            handles, labels = ax.get_legend_handles_labels()
-            unique = dict(zip(labels, handles))
-            ax.legend(unique.values(), unique.keys(), fontsize=8, loc="upper right")
+            _object_legend(ax)
             ax.set_title("%s, %s maze, %s transition model"
                          % (name.replace("_", " "), regime, KIND_LABELS[kind]), fontsize=10)
     fig.tight_layout()
     fig.savefig(path, dpi=90)
     plt.close(fig)
+
+
+def _object_legend(ax):
+    """One legend entry per object kind (each object was drawn with its own call)."""
+    handles, labels = ax.get_legend_handles_labels()
+    unique = dict(zip(labels, handles))
+    ax.legend(unique.values(), unique.keys(), fontsize=8, loc="upper right")
 
 
 def _draw_maze(ax, layout):
@@ -156,9 +165,7 @@ def draw_errors(out_dir, path, settings=("random_3x3_2_rooms", "random_5x5_2_roo
                 ax.scatter(predicted[:, index, 0], predicted[:, index, 1], s=6,
                            color=OBJECT_COLOURS[obj], label=obj)
             _grid(ax, size)
-            handles, labels = ax.get_legend_handles_labels()
-            unique = dict(zip(labels, handles))
-            ax.legend(unique.values(), unique.keys(), fontsize=8, loc="upper right")
+            _object_legend(ax)
             ax.set_title("predicted states, %s, %s model"
                          % (setting.replace("_", " "), KIND_LABELS[kind]), fontsize=10)
     fig.tight_layout()
@@ -186,3 +193,35 @@ FIGURES = {
 def draw_all(out_dir):
     for name, draw in FIGURES.items():
         draw(out_dir, os.path.join(out_dir, name + ".png"))
+    write_summary(out_dir)
+
+
+def write_summary(out_dir):
+    """summary.md: the headline numbers of metrics.json as one table."""
+    metrics = read_json(os.path.join(out_dir, "metrics.json"))
+    lines = ["# Experiment 5.2.1: scores of every model (from metrics.json)", "",
+             "T: transition model, R: reward model. 'exact': share of transitions whose "
+             "predicted next state rounds to the true one (T), or whose predicted reward is "
+             "nearer the true one of {0, -1} (R); 'R on target': share of the moves onto "
+             "the target whose reward is predicted as 0. Fig 5.5 maze: every (cell, "
+             "action) of that maze; unseen in training for the random-maze models.", "",
+             "| setting | model | test T MSE | test R MSE | test T exact | test R exact "
+             "| R on target (test) | maze T MSE agent | maze T MSE static | maze T exact "
+             "| maze R exact | s/epoch |", "|" + "---|" * 12]
+    for setting, kinds in metrics.items():
+        for kind, m in kinds.items():
+            test, maze = m["test_set"], m["fig_5_5_maze"]
+            static = maze["transition"]["mse_static"]
+            on_target = test["reward"]["target_exact_rate"]
+            lines.append("| %s | %s | %.2e | %.2e | %.3f | %.3f | %s | %.2e | %s | %.3f "
+                         "| %.3f | %.2f |" % (
+                             setting, KIND_LABELS[kind], test["transition"]["mse"],
+                             test["reward"]["mse"], test["transition"]["exact_rate"],
+                             test["reward"]["exact_rate"],
+                             "-" if on_target is None else "%.2f" % on_target,
+                             maze["transition"]["mse_agent"],
+                             "-" if static is None else "%.2e" % static,
+                             maze["transition"]["exact_rate"], maze["reward"]["exact_rate"],
+                             m["seconds_per_epoch"]))
+    with open(os.path.join(out_dir, "summary.md"), "w") as handle:
+        handle.write("\n".join(lines) + "\n")
