@@ -118,3 +118,25 @@ def test_a_trained_dqn_finds_the_optimal_path_in_the_true_maze():
     assert scores["path_length"] == scores["shortest_path_length"] == 4
     assert path[0] == [0, 0] and path[-1] == [2, 2]
     assert scores["value_mae"] < 0.5
+
+
+def test_unseen_mazes_are_new_solvable_and_distinct(quick_5_2_1):
+    from thesis_repro.experiments import exp_5_2_1, exp_5_2_2
+    seen = exp_5_2_1.training_configurations(str(quick_5_2_1), "random_3x3_2_rooms")
+    assert len(seen) >= 3  # the quick run's 4 training episodes
+    mazes = exp_5_2_2.unseen_layouts(str(quick_5_2_1), "3x3_2_rooms", 15, seed=1)
+    keys = [(frozenset(m["obstacles"]), m["start"], m["target"]) for m in mazes]
+    assert len(set(keys)) == 15 and not set(keys) & seen
+    for maze in mazes:
+        assert len(maze["obstacles"]) == 2
+        assert (frozenset(maze["obstacles"]), maze["target"]) != (
+            frozenset(LAYOUTS["3x3_2_rooms"]["obstacles"]), LAYOUTS["3x3_2_rooms"]["target"])
+        assert shortest_path_lengths(Maze(**maze))[maze["start"]] is not None
+
+
+def test_bootstrap_interval_brackets_the_mean():
+    from thesis_repro.experiments.exp_5_2_2 import bootstrap_interval
+    result = bootstrap_interval([1.0, 0.0, 1.0, 1.0], samples=2000, seed=0)
+    assert result["mean"] == 0.75
+    assert 0.0 <= result["ci95"][0] < 0.75 < result["ci95"][1] <= 1.0
+    assert bootstrap_interval([1.0, 0.0, 1.0, 1.0], samples=2000, seed=0) == result
