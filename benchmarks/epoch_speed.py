@@ -37,7 +37,7 @@ def time_epochs(model, data, batch_size, parts):
         tick = time.perf_counter()
         model.train_epoch(data, batch_size, rng, parts)
         seconds.append(time.perf_counter() - tick)
-    return float(np.median(seconds))
+    return float(np.median(seconds)), float(np.min(seconds))
 
 
 GROUPS = (("edge MLP matmuls", ("edge_block/mlp/linear",), ("MatMul",)),
@@ -59,7 +59,7 @@ def profile_step(model, data, batch_size, repeats=30):
         metadata = tf.RunMetadata()
         model.session.run(op, feed, options=options, run_metadata=metadata)
         for node in metadata.step_stats.dev_stats[0].node_stats:
-            micros = node.op_end_rel_micros - node.op_start_rel_micros
+            micros = node.all_end_rel_micros  # from the op's start to its end
             totals[_group(node.node_name, node.timeline_label)] += micros
     tick = time.perf_counter()
     for _ in range(repeats):
@@ -87,12 +87,13 @@ def main():
             model = EnvironmentModel(kind, train["states"].shape[1], training.hidden_size,
                                      training.learning_rates, seed=0)
             for parts in (("transition",), ("reward",), ("transition", "reward")):
-                seconds = time_epochs(model, train, training.batch_size, parts)
+                seconds, fastest = time_epochs(model, train, training.batch_size, parts)
                 rows.append({"maze": layout_name[:3], "model": kind, "parts": "+".join(parts),
                              "samples": len(train["actions"]),
                              "batch_size": training.batch_size,
                              "steps_per_epoch": -(-len(train["actions"]) // training.batch_size),
                              "seconds_per_epoch": seconds,
+                             "fastest_epoch_seconds": fastest,
                              "thesis_seconds_per_epoch_gpu":
                                  THESIS_SECONDS[layout_name[:3]][kind]})
                 print("%s %-3s %-17s %.3f s/epoch" % (layout_name[:3], kind, "+".join(parts),
@@ -107,12 +108,13 @@ def main():
                                cpu_count=os.cpu_count())
     common.write_json(os.path.join(OUT, "epoch_speed.json"), record)
     with open(os.path.join(OUT, "epoch_speed.md"), "w") as md:
-        md.write("| maze | model | trained part | samples | s/epoch here (CPU) | "
-                 "thesis s/epoch (GPU) |\n|---|---|---|---|---|---|\n")
+        md.write("| maze | model | trained part | samples | s/epoch here, median (fastest) "
+                 "| thesis s/epoch (GPU) |\n|---|---|---|---|---|---|\n")
         for r in rows:
-            md.write("| %s | %s | %s | %d | %.3f | %s |\n" % (
+            md.write("| %s | %s | %s | %d | %.3f (%.3f) | %s |\n" % (
                 r["maze"], r["model"].upper(), r["parts"], r["samples"],
-                r["seconds_per_epoch"], r["thesis_seconds_per_epoch_gpu"]))
+                r["seconds_per_epoch"], r["fastest_epoch_seconds"],
+                r["thesis_seconds_per_epoch_gpu"]))
         md.write("\nWhere one 5x5 GNN transition training step spends its time "
                  "(wall %.0f us per step):\n\n| op group | us per step |\n|---|---|\n"
                  % profile["wall_microseconds_per_step"])
@@ -120,6 +122,7 @@ def main():
                                    key=lambda item: -item[1]):
             md.write("| %s | %.0f |\n" % (name, micros))
     print("wrote %s" % OUT)
+    return record
 
 
 if __name__ == "__main__":
