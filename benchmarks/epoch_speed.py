@@ -40,13 +40,14 @@ def time_epochs(model, data, batch_size, parts):
     return float(np.median(seconds)), float(np.min(seconds))
 
 
-GROUPS = (("edge MLP matmuls", ("edge_block/mlp/linear",), ("MatMul",)),
-          ("edge MLP LayerNorm", ("edge_block/mlp/layer_norm",), ()),
-          ("edge MLP other (bias, ReLU)", ("edge_block/mlp",), ()),
-          ("sum over received edges", ("received_edges", "edge_block/broadcast",
-                                       "GatherV2", "SegmentSum"), ()),
-          ("node MLP", ("node_block/mlp",), ()),
-          ("Adam updates", ("Adam", "adam"), ()))
+GROUPS = (  # (group, any of these in the op name, and all of these)
+    ("edge MLP matmuls (forward and backward)", ("edge_block/mlp/linear",), ("MatMul",)),
+    ("edge MLP LayerNorm (forward and backward)", ("edge_block/mlp/layer_norm",), ()),
+    ("edge MLP bias and ReLU (forward and backward)", ("edge_block/mlp",), ()),
+    ("gathers to edges and sum over received edges", ("received_edges", "broadcast",
+                                                      "Gather", "SegmentSum"), ()),
+    ("node MLP (forward and backward)", ("node_block/mlp",), ()),
+    ("Adam updates", ("Adam", "adam"), ()))
 
 
 def profile_step(model, data, batch_size, repeats=30):
@@ -60,7 +61,7 @@ def profile_step(model, data, batch_size, repeats=30):
         model.session.run(op, feed, options=options, run_metadata=metadata)
         for node in metadata.step_stats.dev_stats[0].node_stats:
             micros = node.all_end_rel_micros  # from the op's start to its end
-            totals[_group(node.node_name, node.timeline_label)] += micros
+            totals[_group(node.node_name)] += micros
     tick = time.perf_counter()
     for _ in range(repeats):
         model.session.run(op, feed)
@@ -69,9 +70,9 @@ def profile_step(model, data, batch_size, repeats=30):
     return {"wall_microseconds_per_step": wall, "op_microseconds_per_step": groups}
 
 
-def _group(node_name, label):
-    for name, scopes, kinds in GROUPS:
-        if any(s in node_name for s in scopes) and (not kinds or any(k in label for k in kinds)):
+def _group(node_name):
+    for name, anywhere, required in GROUPS:
+        if any(s in node_name for s in anywhere) and all(r in node_name for r in required):
             return name
     return "graph construction, loss and the rest"
 
@@ -115,8 +116,10 @@ def main():
                 r["maze"], r["model"].upper(), r["parts"], r["samples"],
                 r["seconds_per_epoch"], r["fastest_epoch_seconds"],
                 r["thesis_seconds_per_epoch_gpu"]))
-        md.write("\nWhere one 5x5 GNN transition training step spends its time "
-                 "(wall %.0f us per step):\n\n| op group | us per step |\n|---|---|\n"
+        md.write("\nWhere one 5x5 GNN transition training step (batch 32: 192 nodes, 960 "
+                 "edges) spends its time, from a TF trace: op durations summed per group; "
+                 "two ops run at once, so the sum exceeds the wall time of %.0f us per "
+                 "step.\n\n| op group | us per step |\n|---|---|\n"
                  % profile["wall_microseconds_per_step"])
         for name, micros in sorted(profile["op_microseconds_per_step"].items(),
                                    key=lambda item: -item[1]):

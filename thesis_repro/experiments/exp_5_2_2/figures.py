@@ -69,14 +69,15 @@ def draw_setting(maps, metrics, setting, path):
                 "yes (%d steps, shortest %d)" % (score["path_length"],
                                                  score["shortest_path_length"])
                 if score["reaches_target"] else "no", score["value_mae"])
-            ax.legend(fontsize=7, loc="lower left")
         ax.set_xlim(min(ax.get_xlim()[0], -0.5), max(ax.get_xlim()[1], size - 0.5))
         ax.set_title(title, fontsize=9)
         ax.set_xticks(range(size))
         ax.set_yticks(range(size))
         fig.colorbar(image, ax=ax, fraction=0.046, pad=0.04)
     fig.suptitle(setting.replace("_", " ") + " maze models", fontsize=11)
-    fig.tight_layout()
+    handles, labels = axes[0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="lower center", ncol=2, fontsize=9)
+    fig.tight_layout(rect=(0, 0.06, 1, 1))
     fig.savefig(path, dpi=90)
     plt.close(fig)
 
