@@ -3,6 +3,7 @@ import contextlib
 import dataclasses
 import functools
 import json
+import multiprocessing
 import os
 import platform
 import shutil
@@ -25,6 +26,17 @@ class Progress(object):
         elapsed = time.time() - self.start
         self._stream.write("[%5.0fs] %s\n" % (elapsed, message))
         self._stream.flush()
+
+
+def map_jobs(function, jobs, workers):
+    """`[function(job) for job in jobs]`, in order, on `workers` fresh processes if > 1.
+
+    Each job must carry its own seeds, so the results do not depend on `workers`.
+    """
+    if workers > 1:
+        with multiprocessing.get_context("spawn").Pool(workers) as pool:
+            return pool.map(function, jobs, chunksize=1)
+    return [function(job) for job in jobs]
 
 
 def package_versions():

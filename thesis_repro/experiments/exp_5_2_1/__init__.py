@@ -15,7 +15,6 @@ Output under `out_dir` (plain data; the figures are drawn from it by `plot`):
   fig_*.png                            the thesis figures
 """
 import dataclasses
-import multiprocessing
 import os
 from typing import Dict, Tuple
 
@@ -26,6 +25,8 @@ from thesis_repro.envs import LAYOUTS, random_layout, step_cap
 from thesis_repro.envs.experience import every_transition, gather, load_buffer, save_buffer
 from thesis_repro.experiments import common
 from thesis_repro.experiments.exp_5_2_1 import figures
+from thesis_repro.models.evaluation import reward_scores, transition_scores
+from thesis_repro.models.training import EnvironmentModel
 
 EXPERIMENT_ID = "5.2.1"
 REGIMES = ("fixed", "random")
@@ -77,7 +78,6 @@ def make_buffers(regime, layout_name, experience, seed):
 
 
 def _score(model, buffer):
-    from thesis_repro.models.evaluation import reward_scores, transition_scores
     next_states, rewards = model.predict(buffer["states"], buffer["actions"])
     return (next_states, rewards,
             {"transition": transition_scores(buffer["next_states"], next_states),
@@ -86,7 +86,6 @@ def _score(model, buffer):
 
 def run_setting(job):
     """Gather the data of one (regime, layout) and train, save and score both model kinds."""
-    from thesis_repro.models.training import EnvironmentModel  # TF loads in the worker
     regime, layout_name, config, seed, out_dir, started = job
     log = common.Progress(start=started)
     layout = LAYOUTS[layout_name]
@@ -132,11 +131,7 @@ def run(config, seed, out_dir, log, workers=1):
     jobs = [(regime, layout_name, config, seed, out_dir, log.start)
             for regime in REGIMES for layout_name in config.layouts]
     log("experiment 5.2.1: %d settings x %s models, %d worker(s)" % (len(jobs), KINDS, workers))
-    if workers > 1:
-        with multiprocessing.get_context("spawn").Pool(workers) as pool:
-            results = dict(pool.imap(run_setting, jobs))
-    else:
-        results = dict(run_setting(job) for job in jobs)
+    results = dict(common.map_jobs(run_setting, jobs, workers))
     names = [setting_name(job[0], job[1]) for job in jobs]
     common.write_json(os.path.join(out_dir, "curves.json"),
                       {n: results[n]["curves"] for n in names})
@@ -164,7 +159,6 @@ def load_model(results_dir, setting, kind):
       results_dir: a finished 5.2.1 output folder (with run.json and checkpoints/).
       setting: e.g. `'random_3x3_2_rooms'`; kind: `'gnn'` or `'nn'`.
     """
-    from thesis_repro.models.training import EnvironmentModel
     record_path = os.path.join(results_dir, "run.json")
     if not os.path.isfile(record_path):
         raise FileNotFoundError("no finished experiment 5.2.1 in %s (run it first: "

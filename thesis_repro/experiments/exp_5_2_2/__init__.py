@@ -15,16 +15,18 @@ Output under `out_dir`:
   fig_*.png        the thesis figures
 """
 import dataclasses
-import multiprocessing
 import os
 from typing import Tuple
 
 import numpy as np
 
 from thesis_repro import configs, seeding
+from thesis_repro.agents import DQNAgent, train
 from thesis_repro.envs import LAYOUTS, Maze, random_layout
 from thesis_repro.experiments import common, exp_5_2_1
 from thesis_repro.experiments.exp_5_2_2 import figures
+from thesis_repro.planning import LearnedWorld, TrueWorld, shortest_path_lengths
+from thesis_repro.planning.evaluation import greedy_path, score
 
 EXPERIMENT_ID = "5.2.2"
 REQUIRES = ("5.2.1",)  # the trained environment models
@@ -48,8 +50,8 @@ def quick_config():
                   unseen_layouts=2, layouts_per_job=2, bootstrap_samples=200)
 
 
-def _worlds(maze, agent, models):
-    from thesis_repro.planning import LearnedWorld, TrueWorld
+def _world(maze, agent, models):
+    """What the DQN steps: the maze itself, or a learned model standing in for it."""
     if agent == "true":
         return TrueWorld(maze)
     model, size = models[agent]
@@ -58,10 +60,7 @@ def _worlds(maze, agent, models):
 
 def train_and_score(maze, agent_kind, models, config, seed, names, log=None):
     """Train one DQN in its world and score it in the true maze against V*."""
-    from thesis_repro.agents import DQNAgent, train
-    from thesis_repro.planning import TrueWorld
-    from thesis_repro.planning.evaluation import greedy_path, score
-    world = _worlds(maze, agent_kind, models)
+    world = _world(maze, agent_kind, models)
     agent = DQNAgent(2 * maze.n_objects, 4, config.dqn,
                      seed=seeding.derive_seed(seed, "dqn-init", *names))
     history = train(agent, world, seeding.rng(seed, "dqn", *names), log=log,
@@ -101,7 +100,6 @@ def run_layout(job):
 
 def unseen_layouts(model_dir, layout_name, count, seed):
     """`count` solvable random mazes of the pair whose configuration no training episode had."""
-    from thesis_repro.planning import shortest_path_lengths
     layout = LAYOUTS[layout_name]
     seen = exp_5_2_1.training_configurations(
         model_dir, exp_5_2_1.setting_name("random", layout_name))
@@ -165,13 +163,6 @@ def summarise(rows, config):
     return table
 
 
-def _pool_map(function, jobs, workers):
-    if workers > 1:
-        with multiprocessing.get_context("spawn").Pool(workers) as pool:
-            return pool.map(function, jobs, chunksize=1)
-    return [function(job) for job in jobs]
-
-
 def run(config, seed, out_dir, log, workers=1):
     model_dir = os.path.join(os.path.dirname(os.path.abspath(out_dir)), "5.2.1")
     if not os.path.isfile(os.path.join(model_dir, "run.json")):
@@ -186,7 +177,7 @@ def run(config, seed, out_dir, log, workers=1):
                                       config, seed, model_dir, log.start)))
     log("experiment 5.2.2: %d Fig 5.5 mazes, %d unseen mazes, %d worker(s)"
         % (len(config.layouts), sum(map(len, unseen.values())), workers))
-    results = _pool_map(_call, jobs, workers)
+    results = common.map_jobs(_call, jobs, workers)
     maps, histories, metrics, rows = {}, {}, {}, {}
     for tag, layout_name, out in results:
         if tag == "layout":
