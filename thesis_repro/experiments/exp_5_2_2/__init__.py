@@ -22,7 +22,7 @@ import numpy as np
 
 from thesis_repro import configs, seeding
 from thesis_repro.agents import DQNAgent, train
-from thesis_repro.envs import LAYOUTS, Maze, random_layout
+from thesis_repro.envs import LAYOUTS, NUM_ACTIONS, Maze, random_layout, step_cap
 from thesis_repro.experiments import common, exp_5_2_1
 from thesis_repro.experiments.exp_5_2_2 import figures
 from thesis_repro.planning import LearnedWorld, TrueWorld, shortest_path_lengths
@@ -61,11 +61,11 @@ def _world(maze, agent, models):
 def train_and_score(maze, agent_kind, models, config, seed, names, log=None):
     """Train one DQN in its world and score it in the true maze against V*."""
     world = _world(maze, agent_kind, models)
-    agent = DQNAgent(2 * maze.n_objects, 4, config.dqn,
+    agent = DQNAgent(2 * maze.n_objects, NUM_ACTIONS, config.dqn,
                      seed=seeding.derive_seed(seed, "dqn-init", *names))
     history = train(agent, world, seeding.rng(seed, "dqn", *names), log=log,
                     label=" ".join(names))
-    cap = 2 * maze.size * maze.size
+    cap = step_cap(maze.size)  # greedy paths stop after 2 x cells steps
     scores, values, v_star, real_path = score(agent, TrueWorld(maze), config.dqn.gamma, cap)
     imagined_path, _ = greedy_path(agent, world, cap)
     agent.close()
