@@ -62,6 +62,8 @@ def test_default_target_is_the_bottom_right_cell():
     (dict(size=1), "size"),
     (dict(size=3, obstacles=[(3, 0)]), "off the 3x3 grid"),
     (dict(size=3, start=(-1, 0)), "off the 3x3 grid"),
+    (dict(size=3, start=(0.5, 0)), "pair of integers"),
+    (dict(size=3, target=(1,)), "pair of integers"),
     (dict(size=3, obstacles=[(1, 1), (1, 1)]), "overlap"),
     (dict(size=3, obstacles=[(0, 0)]), "overlap"),
     (dict(size=3, start=(2, 2)), "overlap"),

@@ -87,7 +87,9 @@ class Maze(gym.Env):
             x, y = (int(v) for v in position)
         except (TypeError, ValueError):
             raise ValueError("%s must be an (x, y) pair of integers, got %r" % (what, position))
-        if (x, y) != tuple(position) or not (0 <= x < self.size and 0 <= y < self.size):
+        if (x, y) != tuple(position):
+            raise ValueError("%s must be an (x, y) pair of integers, got %r" % (what, position))
+        if not (0 <= x < self.size and 0 <= y < self.size):
             raise ValueError("%s %r is off the %dx%d grid (0 <= x, y <= %d)"
                              % (what, tuple(position), self.size, self.size, self.size - 1))
         return (x, y)
