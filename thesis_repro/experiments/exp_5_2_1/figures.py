@@ -89,7 +89,7 @@ def draw_predictions(out_dir, regime, size, path):
         setting = "%s_%s" % (regime, name)
         for col, kind in enumerate(("gnn", "nn")):
             ax = axes[row, col]
-            test, predicted, _ = _load(out_dir, setting, kind)
+            _, predicted, _ = _load(out_dir, setting, kind)
             # the agent first, so that the static objects on the grid points stay visible
             for index, obj in reversed(list(enumerate(_object_kinds(predicted.shape[1])))):
                 ax.scatter(predicted[:, index, 0], predicted[:, index, 1],
