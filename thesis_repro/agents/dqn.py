@@ -126,13 +126,14 @@ def train(agent, world, rng, log=None, label=""):
     log_every = max(1, config.episodes // 10)
     for episode in range(config.episodes):
         epsilon = epsilon_at(episode, config)
-        state = world.reset(world.start_cell(rng) if config.exploring_starts else None)
+        state = world.vector(world.reset(
+            world.start_cell(rng) if config.exploring_starts else None))
         total, losses, steps = 0.0, [], 0
         for steps in range(1, config.max_steps + 1):
-            action = agent.act(world.vector(state), epsilon, rng)
+            action = agent.act(state, epsilon, rng)
             next_state, reward, terminal = world.step(action)
-            agent.replay.add(world.vector(state), action, reward, world.vector(next_state),
-                             terminal)
+            next_state = world.vector(next_state)
+            agent.replay.add(state, action, reward, next_state, terminal)
             total += reward
             if len(agent.replay) >= config.batch_size:
                 losses.append(agent.update(rng))

@@ -152,6 +152,12 @@ def layout_key(layout):
     return frozenset(map(tuple, layout["obstacles"])), tuple(layout["target"])
 
 
+def configuration_key(layout):
+    """What makes two episodes start alike: the obstacle set, the start and the target."""
+    obstacles, target = layout_key(layout)
+    return obstacles, tuple(layout["start"]), target
+
+
 def random_layout(size, n_obstacles, rng, exclude=()):
     """Draw a random maze as in Algorithm 5: obstacles, start and target on distinct cells.
 

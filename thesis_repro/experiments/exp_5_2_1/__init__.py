@@ -23,6 +23,7 @@ import numpy as np
 from thesis_repro import configs, seeding
 from thesis_repro.envs import LAYOUTS, random_layout, step_cap
 from thesis_repro.envs.experience import every_transition, gather, load_buffer, save_buffer
+from thesis_repro.envs.maze import configuration_key
 from thesis_repro.experiments import common
 from thesis_repro.experiments.exp_5_2_1 import figures
 from thesis_repro.models.evaluation import reward_scores, transition_scores
@@ -174,11 +175,11 @@ def load_model(results_dir, setting, kind):
 
 
 def training_configurations(results_dir, setting):
-    """The `(obstacle set, start, target)` of every training episode of `setting`."""
+    """The `envs.maze.configuration_key` of every training episode of `setting`."""
     buffer = load_buffer(os.path.join(results_dir, "data", setting + "_train.npz"))
     first = np.flatnonzero(np.r_[True, np.diff(buffer["episode"]) != 0])
     keys = set()
-    for state in buffer["states"][first].astype(int):
-        cells = [tuple(p) for p in state.tolist()]
-        keys.add((frozenset(cells[:-2]), cells[-1], cells[-2]))
+    for state in buffer["states"][first].astype(int).tolist():  # [obstacles, target, agent]
+        keys.add(configuration_key(dict(obstacles=state[:-2], target=state[-2],
+                                        start=state[-1])))
     return keys

@@ -23,13 +23,14 @@ import numpy as np
 from thesis_repro import configs, seeding
 from thesis_repro.agents import DQNAgent, train
 from thesis_repro.envs import LAYOUTS, NUM_ACTIONS, Maze, random_layout, step_cap
+from thesis_repro.envs.maze import configuration_key
 from thesis_repro.experiments import common, exp_5_2_1
 from thesis_repro.experiments.exp_5_2_2 import figures
 from thesis_repro.planning import LearnedWorld, TrueWorld, shortest_path_lengths
 from thesis_repro.planning.evaluation import greedy_path, score
 
 EXPERIMENT_ID = "5.2.2"
-REQUIRES = ("5.2.1",)  # the trained environment models
+REQUIRES = (exp_5_2_1.EXPERIMENT_ID,)  # the trained environment models
 AGENTS = ("true", "gnn", "nn")  # what the DQN steps: the maze, the GNN model, the NN model
 REGIMES = exp_5_2_1.REGIMES
 
@@ -109,7 +110,7 @@ def unseen_layouts(model_dir, layout_name, count, seed):
         if len(chosen) == count:
             return chosen
         draw = random_layout(layout["size"], len(layout["obstacles"]), rng, exclude=[layout])
-        key = (frozenset(draw["obstacles"]), draw["start"], draw["target"])
+        key = configuration_key(draw)
         if key in seen or key in keys:
             continue
         if shortest_path_lengths(Maze(**draw))[draw["start"]] is None:
@@ -164,7 +165,7 @@ def summarise(rows, config):
 
 
 def run(config, seed, out_dir, log, workers=1):
-    model_dir = os.path.join(os.path.dirname(os.path.abspath(out_dir)), "5.2.1")
+    model_dir = os.path.join(os.path.dirname(os.path.abspath(out_dir)), exp_5_2_1.EXPERIMENT_ID)
     if not os.path.isfile(os.path.join(model_dir, "run.json")):
         raise FileNotFoundError("experiment 5.2.2 needs the models of 5.2.1 in %s; run "
                                 "--experiment 5.2.1 first (same --out and --quick)" % model_dir)
