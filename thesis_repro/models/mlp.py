@@ -5,6 +5,8 @@ import math
 import sonnet as snt
 import tensorflow as tf
 
+from thesis_repro.models.layers import LayerNorm, Linear
+
 
 def hidden_initializers(fan_in):
     """Hidden layers: truncated normal, mean 0, stddev sqrt(2 / fan_in); bias 0 (Fig 4.2)."""
@@ -36,13 +38,13 @@ class MLP(snt.AbstractModule):
         outputs = inputs
         for index in range(self._num_hidden_layers):
             fan_in = outputs.get_shape().as_list()[-1]
-            outputs = snt.Linear(self._hidden_size, initializers=hidden_initializers(fan_in),
-                                 name="linear_%d" % index)(outputs)
+            outputs = Linear(self._hidden_size, initializers=hidden_initializers(fan_in),
+                             name="linear_%d" % index)(outputs)
             if index == self._num_hidden_layers - 1:
-                outputs = snt.LayerNorm(name="layer_norm")(outputs)
+                outputs = LayerNorm(name="layer_norm")(outputs)
             outputs = tf.nn.relu(outputs)
-        return snt.Linear(self._output_size, initializers=OUTPUT_INITIALIZERS,
-                          name="linear_out")(outputs)
+        return Linear(self._output_size, initializers=OUTPUT_INITIALIZERS,
+                      name="linear_out")(outputs)
 
 
 def mlp_model_fn(hidden_size, num_hidden_layers, output_size):
