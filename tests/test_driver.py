@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import run_experiments
-from thesis_repro.experiments import exp_5_2_1
+from thesis_repro.experiments import common, exp_5_2_1
 from thesis_repro.experiments.exp_5_2_1.figures import FIGURES
 
 SETTINGS = ["%s_%s" % (r, l) for r in ("fixed", "random") for l in
@@ -92,6 +92,19 @@ def test_a_failing_run_leaves_no_partial_results(tmp_path, monkeypatch):
                               "--out", str(tmp_path)])
     assert sorted(os.listdir(str(tmp_path))) == ["5.2.1"]
     assert os.listdir(str(tmp_path / "5.2.1")) == ["old.json"]
+
+
+def test_overwriting_replaces_the_results_and_keeps_the_notes(tmp_path):
+    target = tmp_path / "5.2.1"
+    target.mkdir()
+    (target / "old.json").write_text("{}")
+    (target / "README.md").write_text("claims checked by hand")
+    with common.atomic_output(str(target)) as staging:
+        with open(os.path.join(staging, "metrics.json"), "w") as handle:
+            handle.write("{}")
+    assert sorted(os.listdir(str(target))) == ["README.md", "metrics.json"]
+    assert (target / "README.md").read_text() == "claims checked by hand"
+    assert sorted(os.listdir(str(tmp_path))) == ["5.2.1"]  # no staging folder left
 
 
 def test_plot_only_needs_a_finished_run(capsys, tmp_path):

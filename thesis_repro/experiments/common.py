@@ -109,12 +109,16 @@ def check_writable(out_dir, overwrite):
             "replaced only once the new run has finished) or choose another --out" % out_dir)
 
 
+NOTES = "README.md"  # a results folder's hand-written notes
+
+
 @contextlib.contextmanager
 def atomic_output(out_dir):
     """Yield a fresh staging folder that becomes `out_dir` only if the block succeeds.
 
     On any error the staging folder is deleted and `out_dir` is left as it was, so a
-    failed or interrupted run never leaves half-written results.
+    failed or interrupted run never leaves half-written results. A `README.md` of the
+    old folder (notes written by hand, not by the run) is carried over to the new one.
     """
     parent = os.path.dirname(os.path.abspath(out_dir))
     os.makedirs(parent, exist_ok=True)
@@ -124,6 +128,9 @@ def atomic_output(out_dir):
     except BaseException:
         shutil.rmtree(staging, ignore_errors=True)
         raise
+    notes = os.path.join(out_dir, NOTES)
+    if os.path.isfile(notes) and not os.path.exists(os.path.join(staging, NOTES)):
+        shutil.copy2(notes, staging)
     old = None
     if os.path.exists(out_dir):
         old = tempfile.mkdtemp(prefix=".old-" + os.path.basename(out_dir) + "-", dir=parent)
