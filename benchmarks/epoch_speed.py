@@ -40,10 +40,12 @@ def time_epochs(model, data, batch_size, parts):
     return float(np.median(seconds)), float(np.min(seconds))
 
 
-GROUPS = (  # (group, any of these in the op name, and all of these)
-    ("edge MLP matmuls (forward and backward)", ("edge_block/mlp/linear",), ("MatMul",)),
+GROUPS = (  # (group, any of these in the op name, op types required or () for any)
+    ("edge MLP matmuls (forward, with bias and ReLU fused in, and backward)",
+     ("edge_block/mlp/",), ("MatMul", "_FusedMatMul")),
     ("edge MLP LayerNorm (forward and backward)", ("edge_block/mlp/layer_norm",), ()),
-    ("edge MLP bias and ReLU (forward and backward)", ("edge_block/mlp",), ()),
+    ("edge MLP bias and ReLU gradients, and the ReLU after LayerNorm", ("edge_block/mlp",),
+     ()),
     ("gathers to edges and sum over received edges", ("received_edges", "broadcast",
                                                       "Gather", "SegmentSum"), ()),
     ("node MLP (forward and backward)", ("node_block/mlp",), ()),
@@ -71,8 +73,10 @@ def profile_step(model, data, batch_size, repeats=30):
 
 
 def _group(node_name):
-    for name, anywhere, required in GROUPS:
-        if any(s in node_name for s in anywhere) and all(r in node_name for r in required):
+    """`node_name` is `'scope/op:OpType'` in a TF 1.15 trace."""
+    op_type = node_name.rsplit(":", 1)[-1]
+    for name, anywhere, op_types in GROUPS:
+        if any(s in node_name for s in anywhere) and (not op_types or op_type in op_types):
             return name
     return "graph construction, loss and the rest"
 

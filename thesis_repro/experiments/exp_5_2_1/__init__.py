@@ -26,11 +26,11 @@ from thesis_repro.envs.experience import every_transition, gather, load_buffer, 
 from thesis_repro.envs.maze import configuration_key
 from thesis_repro.experiments import common
 from thesis_repro.experiments.exp_5_2_1 import figures
+from thesis_repro.experiments.exp_5_2_1.settings import REGIMES, layout_of, setting_name
 from thesis_repro.models.evaluation import reward_scores, transition_scores
 from thesis_repro.models.training import EnvironmentModel
 
 EXPERIMENT_ID = "5.2.1"
-REGIMES = ("fixed", "random")
 KINDS = ("gnn", "nn")
 REQUIRES = ()  # experiments whose results this one reads
 
@@ -53,10 +53,6 @@ def quick_config():
     few = {size: configs.ExperienceConfig(train_episodes=4, test_episodes=2)
            for size in configs.EXPERIENCE}
     return Config(experience=few, training=tiny)
-
-
-def setting_name(regime, layout_name):
-    return "%s_%s" % (regime, layout_name)
 
 
 def episode_layouts(regime, layout_name, n_episodes, rng):
@@ -165,7 +161,7 @@ def load_model(results_dir, setting, kind):
         raise FileNotFoundError("no finished experiment 5.2.1 in %s (run it first: "
                                 "python run_experiments.py --experiment 5.2.1)" % results_dir)
     training = common.read_json(record_path)["config"]["training"]
-    layout = LAYOUTS[setting.split("_", 1)[1]]
+    layout = layout_of(setting)
     size = layout["size"]
     model = EnvironmentModel(kind, n_objects=len(layout["obstacles"]) + 2,
                              hidden_size=training[str(size)]["hidden_size"],

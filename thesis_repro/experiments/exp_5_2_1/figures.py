@@ -22,6 +22,7 @@ import numpy as np  # noqa: E402
 from thesis_repro.envs import ACTION_NAMES, LAYOUTS  # noqa: E402
 from thesis_repro.envs.experience import load_buffer  # noqa: E402
 from thesis_repro.experiments.common import read_json  # noqa: E402
+from thesis_repro.experiments.exp_5_2_1.settings import layout_of  # noqa: E402
 
 KIND_LABELS = {"gnn": "GNN", "nn": "NN"}
 KIND_COLOURS = {"gnn": "tab:blue", "nn": "tab:orange"}
@@ -120,7 +121,7 @@ def _draw_maze(ax, layout):
 
 def draw_outliers(out_dir, path, setting="fixed_3x3_2_rooms"):
     """Fig 6.3: the test sample with the worst predicted agent position, for each model."""
-    layout = LAYOUTS[setting.split("_", 1)[1]]
+    layout = layout_of(setting)
     fig, axes = plt.subplots(1, 2, figsize=(10, 5), squeeze=False)
     for ax, kind in zip(axes[0], ("gnn", "nn")):
         test, predicted, _ = _load(out_dir, setting, kind)
@@ -153,7 +154,7 @@ def draw_errors(out_dir, path, settings=("random_3x3_2_rooms", "random_5x5_2_roo
     settings = [s for s in settings if s in curves]
     fig, axes = plt.subplots(len(settings), 2, figsize=(9, 4.5 * len(settings)), squeeze=False)
     for row, setting in enumerate(settings):
-        size = LAYOUTS[setting.split("_", 1)[1]]["size"]
+        size = layout_of(setting)["size"]
         for col, kind in enumerate(("gnn", "nn")):
             ax = axes[row, col]
             test, predicted, _ = _load(out_dir, setting, kind)
