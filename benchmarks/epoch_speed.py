@@ -5,21 +5,25 @@ Not a test: run it on an otherwise idle machine,
     .venv/bin/python benchmarks/epoch_speed.py
 
 and it writes results/benchmarks/epoch_speed.{json,md}: the median of several timed
-epochs per (maze, model, part) after one warm-up epoch, and where the 5x5 GNN
-transition step spends its time (per-op trace, grouped).
+epochs per (maze, model, part) after one warm-up epoch, the 5x5 GNN transition epoch
+with Sonnet's Linear and LayerNorm against ours (models/layers.py), and where the 5x5
+GNN transition step spends its time (per-op trace, grouped).
 """
 import collections
+import contextlib
 import os
 import sys
 import time
 
 import numpy as np
+import sonnet as snt
 import tensorflow as tf
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 from thesis_repro import configs  # noqa: E402
 from thesis_repro.experiments import common  # noqa: E402
 from thesis_repro.experiments.exp_5_2_1 import make_buffers  # noqa: E402
+from thesis_repro.models import layers, mlp  # noqa: E402
 from thesis_repro.models.training import EnvironmentModel  # noqa: E402
 
 THESIS_SECONDS = {  # Sec 6.1, NVIDIA Quadro P1000 laptop GPU, per epoch
@@ -38,6 +42,45 @@ def time_epochs(model, data, batch_size, parts):
         model.train_epoch(data, batch_size, rng, parts)
         seconds.append(time.perf_counter() - tick)
     return float(np.median(seconds)), float(np.min(seconds))
+
+
+LAYERS = {  # the layers of every MLP: Sonnet's, or ours with the same function
+    "snt.Linear, snt.LayerNorm": (snt.Linear, snt.LayerNorm),
+    "models/layers.py Linear, LayerNorm": (layers.Linear, layers.LayerNorm)}
+
+
+@contextlib.contextmanager
+def mlp_layers(linear, layer_norm):
+    """Models built inside use these classes for the MLP's Linear and LayerNorm layers."""
+    saved = mlp.Linear, mlp.LayerNorm
+    mlp.Linear, mlp.LayerNorm = linear, layer_norm
+    try:
+        yield
+    finally:
+        mlp.Linear, mlp.LayerNorm = saved
+
+
+def compare_layers(data, training):
+    """5x5 GNN transition epochs with each entry of `LAYERS`, one epoch of each in turn,
+    so that the machine's changes of speed fall on both alike."""
+    models = {}
+    for name, classes in LAYERS.items():
+        with mlp_layers(*classes):
+            models[name] = EnvironmentModel("gnn", data["states"].shape[1],
+                                            training.hidden_size, training.learning_rates,
+                                            seed=0)
+    rng = np.random.RandomState(0)
+    seconds = {name: [] for name in models}
+    for round_ in range(TIMED_EPOCHS + 1):
+        for name, model in models.items():
+            tick = time.perf_counter()
+            model.train_epoch(data, training.batch_size, rng, ("transition",))
+            if round_ > 0:  # the first round warms up
+                seconds[name].append(time.perf_counter() - tick)
+    for model in models.values():
+        model.close()
+    return {name: {"seconds_per_epoch": float(np.median(s)),
+                   "fastest_epoch_seconds": float(np.min(s))} for name, s in seconds.items()}
 
 
 GROUPS = (  # (group, any of these in the op name, op types required or () for any)
@@ -82,7 +125,7 @@ def _group(node_name):
 
 
 def main():
-    rows, profile = [], None
+    rows, profile, layer_rows = [], None, None
     for layout_name in ("3x3_2_rooms", "5x5_2_rooms"):
         size = int(layout_name[0])
         train = make_buffers("random", layout_name, configs.EXPERIENCE[size],
@@ -106,9 +149,15 @@ def main():
             if kind == "gnn" and size == 5:
                 profile = profile_step(model, train, training.batch_size)
             model.close()
+        if size == 5:
+            layer_rows = compare_layers(train, training)
+            for name, row in layer_rows.items():
+                print("5x5 gnn transition, %s: %.3f s/epoch" % (name, row["seconds_per_epoch"]),
+                      flush=True)
     os.makedirs(OUT, exist_ok=True)
     record = common.run_record("benchmark", None, configs.THESIS_SEED, quick=False,
                                rows=rows, gnn_5x5_transition_step_profile=profile,
+                               gnn_5x5_transition_by_layers=layer_rows,
                                target_5x5_gnn_transition_seconds=TARGET_5X5_GNN_TRANSITION,
                                cpu_count=os.cpu_count())
     common.write_json(os.path.join(OUT, "epoch_speed.json"), record)
@@ -120,6 +169,12 @@ def main():
                 r["maze"], r["model"].upper(), r["parts"], r["samples"],
                 r["seconds_per_epoch"], r["fastest_epoch_seconds"],
                 r["thesis_seconds_per_epoch_gpu"]))
+        md.write("\nThe 5x5 GNN transition epoch with Sonnet's layers and with ours (same "
+                 "function), one epoch of each in turn:\n\n| MLP layers | s/epoch, median "
+                 "(fastest) |\n|---|---|\n")
+        for name, row in layer_rows.items():
+            md.write("| %s | %.3f (%.3f) |\n" % (name, row["seconds_per_epoch"],
+                                                 row["fastest_epoch_seconds"]))
         md.write("\nWhere one 5x5 GNN transition training step (batch 32: 192 nodes, 960 "
                  "edges) spends its time, from a TF trace: op durations summed per group; "
                  "two ops run at once, so the sum exceeds the wall time of %.0f us per "

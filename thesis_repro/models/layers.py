@@ -11,8 +11,9 @@ Each is its Sonnet 1 counterpart with the same variables under the same names
   `tf.nn.moments` and `tf.nn.batch_normalization`: a dozen broadcasting ops on the
   `[edges, H]` tensor.
 
-Together they make a GNN training step about a quarter faster (results/benchmarks/).
-`tests/test_models.py` checks outputs and gradients against the Sonnet modules.
+Together they take 17% off a 5x5 GNN transition epoch, measured side by side
+(results/benchmarks/). `tests/test_layers.py` checks outputs and gradients against the
+Sonnet modules.
 """
 import sonnet as snt
 import tensorflow as tf
