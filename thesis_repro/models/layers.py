@@ -11,7 +11,7 @@ Each is its Sonnet 1 counterpart with the same variables under the same names
   `tf.nn.moments` and `tf.nn.batch_normalization`: a dozen broadcasting ops on the
   `[edges, H]` tensor.
 
-Together they take 17% off a 5x5 GNN transition epoch, measured side by side
+Together they take about a fifth off a 5x5 GNN transition epoch, measured side by side
 (results/benchmarks/). `tests/test_layers.py` checks outputs and gradients against the
 Sonnet modules.
 """
