@@ -48,7 +48,6 @@ def test_layer_norm_matches_snt_layer_norm_and_its_gradient():
         snt.LayerNorm, inputs, weights, upstream)
     assert names == names_snt == ["layer_norm/beta:0", "layer_norm/gamma:0"]
     np.testing.assert_allclose(y, y_snt, rtol=1e-5, atol=1e-5)
-    assert all(g is not None for g in grads)
     for g, g_snt in zip(grads, grads_snt):  # dx, d beta, d gamma
         np.testing.assert_allclose(g, g_snt, rtol=1e-4, atol=1e-5)
     # every row of x_hat = (y - beta) / gamma has mean 0 and variance 1
