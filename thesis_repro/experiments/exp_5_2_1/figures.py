@@ -22,7 +22,7 @@ import numpy as np  # noqa: E402
 from thesis_repro.envs import ACTION_NAMES, LAYOUTS  # noqa: E402
 from thesis_repro.envs.experience import load_buffer  # noqa: E402
 from thesis_repro.experiments.common import read_json  # noqa: E402
-from thesis_repro.experiments.exp_5_2_1.settings import layout_of  # noqa: E402
+from thesis_repro.experiments.exp_5_2_1.settings import layout_of, setting_name  # noqa: E402
 
 KIND_LABELS = {"gnn": "GNN", "nn": "NN"}
 KIND_COLOURS = {"gnn": "tab:blue", "nn": "tab:orange"}
@@ -33,7 +33,7 @@ OBJECT_COLOURS = {"obstacle": "black", "target": "tab:green", "agent": "tab:red"
 def _layouts_of(out_dir, regime, size):
     curves = read_json(os.path.join(out_dir, "curves.json"))
     return [name for name, layout in LAYOUTS.items()
-            if layout["size"] == size and "%s_%s" % (regime, name) in curves]
+            if layout["size"] == size and setting_name(regime, name) in curves]
 
 
 def _load(out_dir, setting, kind):
@@ -68,7 +68,7 @@ def draw_curves(out_dir, regime, size, path):
         for col, (key, title) in enumerate((("train_loss", "train loss (sum over batches)"),
                                             ("test_error", "test error (whole test set)"))):
             ax = axes[row, col]
-            for kind, history in curves["%s_%s" % (regime, name)].items():
+            for kind, history in curves[setting_name(regime, name)].items():
                 for part, style in PART_STYLES.items():
                     values = history["%s_%s" % (key, part)]
                     ax.plot(np.arange(1, len(values) + 1), values, style,
@@ -87,7 +87,7 @@ def draw_predictions(out_dir, regime, size, path):
     names = _layouts_of(out_dir, regime, size)
     fig, axes = plt.subplots(len(names), 2, figsize=(9, 4.5 * len(names)), squeeze=False)
     for row, name in enumerate(names):
-        setting = "%s_%s" % (regime, name)
+        setting = setting_name(regime, name)
         for col, kind in enumerate(("gnn", "nn")):
             ax = axes[row, col]
             _, predicted, _ = _load(out_dir, setting, kind)
