@@ -5,17 +5,28 @@
   python run_experiments.py --experiment 5.2.1 --quick    # same code, tiny sizes
   python run_experiments.py --experiment all --workers 2
   python run_experiments.py --experiment 5.2.1 --plot-only
+  python run_experiments.py --experiment 5.2.1 --only fixed_3x3_2_rooms --out /tmp/unit
+
+An interrupted run (Ctrl-C, a kill) keeps its finished units; the same command again
+resumes at the first unfinished one (--no-resume starts over).
 """
 import argparse
+import dataclasses
 import os
+import signal
 import sys
 
 DEFAULT_OUT = "results"
 QUICK_OUT = os.path.join("results", "quick")
+ONLY_OUT = "only"  # --only writes under <results>/only/ unless --out says otherwise
+
+
+class Terminated(Exception):
+    """SIGTERM, raised in the main process so that the run ends like Ctrl-C."""
 
 
 def parse_args(argv):
-    parser = argparse.ArgumentParser(description=__doc__,
+    parser = argparse.ArgumentParser(prog="run_experiments.py", description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--experiment", required=True,
                         help="thesis experiment id: 5.2.1, a prefix such as 5.2, or all")
@@ -25,10 +36,20 @@ def parse_args(argv):
                         help="run seed, a non-negative integer (default 1, the thesis's seed(1))")
     parser.add_argument("--out", default=None,
                         help="folder under which <id>/ is written (default %s)" % DEFAULT_OUT)
+    parser.add_argument("--inputs", default=None,
+                        help="folder holding the finished results an experiment reads "
+                             "(5.2.2 reads <inputs>/5.2.1; default: --out)")
+    parser.add_argument("--only", default=None,
+                        help="comma-separated units of one experiment to run (a 5.2.1 setting "
+                             "such as fixed_3x3_2_rooms, a 5.2.2 maze such as 3x3_2_rooms); "
+                             "writes metrics, no figures; default --out is <results>/%s"
+                             % ONLY_OUT)
     parser.add_argument("--overwrite", action="store_true",
                         help="replace existing results (only once the new run has finished)")
+    parser.add_argument("--no-resume", action="store_true",
+                        help="remove the finished units of an interrupted run and start over")
     parser.add_argument("--workers", type=int, default=1,
-                        help="processes that train settings in parallel, 1 or more (default 1)")
+                        help="processes that run units in parallel, 1 or more (default 1)")
     parser.add_argument("--plot-only", action="store_true",
                         help="redraw the figures from stored results without training")
     args = parser.parse_args(argv)
@@ -36,48 +57,136 @@ def parse_args(argv):
         parser.error("--seed must be a non-negative integer, got %d" % args.seed)
     if args.workers < 1:
         parser.error("--workers must be 1 or more, got %d" % args.workers)
+    for option in ("out", "inputs"):
+        if getattr(args, option) is not None and not getattr(args, option).strip():
+            parser.error("--%s must name a folder, got an empty string" % option)
+    if args.only is not None and args.plot_only:
+        parser.error("--only and --plot-only cannot be combined: a partial run has no figures")
     return parser, args
+
+
+def results_root(args):
+    """Where whole runs are written and, unless --inputs says otherwise, read."""
+    return args.out or (QUICK_OUT if args.quick else DEFAULT_OUT)
+
+
+def output_root(args):
+    if args.only is not None and args.out is None:
+        return os.path.join(results_root(args), ONLY_OUT)
+    return results_root(args)
+
+
+def chosen_units(args, ids, module):
+    """The `--only` units, checked against what the experiment accepts."""
+    if args.only is None:
+        return ()
+    from thesis_repro.experiments.common import UsageError
+    if len(ids) != 1:
+        raise UsageError("--only needs a single experiment id, got %s" % ", ".join(ids))
+    config = module.quick_config() if args.quick else module.Config()
+    accepted = module.unit_names(config)
+    units = tuple(u.strip() for u in args.only.split(",") if u.strip())
+    unknown = [u for u in units if u not in accepted]
+    if unknown or not units:
+        raise UsageError("--only: unknown unit %s of experiment %s; accepted: %s" % (
+            ", ".join(map(repr, unknown)) or "(none given)", ids[0], ", ".join(accepted)))
+    return units
+
+
+def plan(args):
+    """Everything checked before any work: ids, paths, units and the inputs' provenance."""
+    from thesis_repro import configs
+    from thesis_repro.experiments import common, load, select
+    try:
+        ids = select(args.experiment)
+    except KeyError as error:
+        raise common.UsageError(error.args[0])
+    modules = {i: load(i) for i in ids}
+    root = output_root(args)
+    seed = configs.THESIS_SEED if args.seed is None else args.seed
+    only = chosen_units(args, ids, modules[ids[0]])
+    targets = {i: os.path.join(root, i) for i in ids}
+    contexts = []
+    for position, i in enumerate(ids):
+        module = modules[i]
+        if not args.plot_only:
+            common.check_target(targets[i], args.overwrite)
+        inputs = {}
+        for needed in module.REQUIRES:
+            made_now = needed in ids[:position]
+            inputs[needed] = targets[needed] if made_now else os.path.join(
+                args.inputs or results_root(args), needed)
+            if not made_now and not args.plot_only:
+                common.check_input_run(needed, inputs[needed], seed, args.quick)
+        context = common.RunContext(
+            experiment_id=i, config=module.quick_config() if args.quick else module.Config(),
+            seed=seed, quick=args.quick, out_dir=targets[i], inputs=inputs, only=only,
+            workers=args.workers)
+        if not args.plot_only and not any(n in ids[:position] for n in module.REQUIRES):
+            module.check_inputs(context)
+        contexts.append((module, context))
+    return contexts
+
+
+def manifest(context):
+    """What makes two runs the same run, so that one may resume the other."""
+    from thesis_repro.experiments import common
+    return {"experiment": context.experiment_id, "seed": context.seed, "quick": context.quick,
+            "only": list(context.only), "config": common.to_jsonable(context.config),
+            "inputs": {n: os.path.abspath(p) for n, p in context.inputs.items()}}
+
+
+def redraw(module, context):
+    from thesis_repro.experiments import common
+    record = common.read_json(os.path.join(context.out_dir, "run.json"))
+    if record.get("only"):
+        raise common.UsageError("%s holds a partial run (--only %s) and has no figures to "
+                                "redraw" % (context.out_dir, ",".join(record["only"])))
+    with common.staged_copy(context.out_dir) as copy:
+        try:
+            module.plot(copy)
+        except common.StoredFileError as error:  # name the stored file, not its copy
+            raise common.StoredFileError(str(error).replace(copy, context.out_dir))
+        except (KeyError, IndexError, TypeError, ValueError) as error:
+            raise common.StoredFileError(
+                "the stored results in %s cannot be drawn (%s: %s); rerun the experiment, "
+                "or restore its files with git checkout" % (
+                    context.out_dir, error.__class__.__name__, error))
+    context.log("redrew the figures of %s in %s" % (context.experiment_id, context.out_dir))
+
+
+def execute(args, contexts):
+    from thesis_repro.experiments import common
+    common.git_revision()  # the revision of the code this run loaded
+    for module, context in contexts:
+        if args.plot_only:
+            redraw(module, context)
+            continue
+        with common.staged_output(context.out_dir, manifest(context), context.log,
+                                  resume=not args.no_resume) as staging:
+            module.run(dataclasses.replace(context, out_dir=staging))
+        context.log("results of %s in %s" % (context.experiment_id, context.out_dir))
+
+
+def _terminate(signum, frame):
+    raise Terminated()
 
 
 def main(argv=None):
     parser, args = parse_args(sys.argv[1:] if argv is None else argv)
     # Imported after parsing so that --help and bad options answer at once.
-    from thesis_repro import configs
-    from thesis_repro.experiments import EXPERIMENTS, common, select
+    from thesis_repro.experiments.common import UsageError
+    previous = signal.signal(signal.SIGTERM, _terminate)
     try:
-        ids = select(args.experiment)
-    except KeyError as error:
-        parser.error(error.args[0])
-    root = args.out or (QUICK_OUT if args.quick else DEFAULT_OUT)
-    seed = configs.THESIS_SEED if args.seed is None else args.seed
-    targets = {i: os.path.join(root, i) for i in ids}
-    log = common.Progress()
-    if args.plot_only:
-        for i in ids:
-            if not os.path.isfile(os.path.join(targets[i], "run.json")):
-                parser.error("--plot-only needs a finished run in %s" % targets[i])
-            EXPERIMENTS[i].plot(targets[i])
-            log("redrew the figures of %s in %s" % (i, targets[i]))
-        return 0
-    try:
-        for i in ids:
-            common.check_writable(targets[i], args.overwrite)
-    except common.OutputExistsError as error:
-        parser.error(str(error))
-    for position, i in enumerate(ids):
-        for needed in EXPERIMENTS[i].REQUIRES:
-            if needed not in ids[:position] and not os.path.isfile(
-                    os.path.join(root, needed, "run.json")):
-                parser.error("experiment %s needs the results of %s in %s; run --experiment "
-                             "%s first with the same --out and --quick"
-                             % (i, needed, os.path.join(root, needed), needed))
-    common.git_revision()  # the revision of the code this run loaded
-    for i in ids:
-        module = EXPERIMENTS[i]
-        config = module.quick_config() if args.quick else module.Config()
-        with common.atomic_output(targets[i]) as staging:
-            module.run(config, seed, staging, log, workers=args.workers)
-        log("results of %s in %s" % (i, targets[i]))
+        execute(args, plan(args))
+    except UsageError as error:  # one line, no usage: the options were fine, the paths not
+        parser.exit(2, "%s: error: %s\n" % (parser.prog, error))
+    except (KeyboardInterrupt, Terminated):
+        sys.stderr.write("run_experiments.py: interrupted; the results folders are as they "
+                         "were before this run\n")
+        return 130
+    finally:
+        signal.signal(signal.SIGTERM, previous)
     return 0
 
 

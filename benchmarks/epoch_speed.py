@@ -22,9 +22,9 @@ import tensorflow as tf
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 from thesis_repro import configs  # noqa: E402
 from thesis_repro.experiments import common  # noqa: E402
-from thesis_repro.experiments.exp_5_2_1 import make_buffers  # noqa: E402
-from thesis_repro.models import layers, mlp  # noqa: E402
-from thesis_repro.models.training import EnvironmentModel  # noqa: E402
+from thesis_repro.envs import LAYOUTS  # noqa: E402
+from thesis_repro.experiments.exp_5_2_1 import make_buffers, new_model  # noqa: E402
+from thesis_repro.models import KINDS, layers, mlp  # noqa: E402
 
 THESIS_SECONDS = {  # Sec 6.1, NVIDIA Quadro P1000 laptop GPU, per epoch
     "3x3": {"nn": 0.1, "gnn": 1.0}, "5x5": {"nn": 0.5, "gnn": 4.0}}
@@ -66,9 +66,7 @@ def compare_layers(data, training):
     models = {}
     for name, classes in LAYERS.items():
         with mlp_layers(*classes):
-            models[name] = EnvironmentModel("gnn", data["states"].shape[1],
-                                            training.hidden_size, training.learning_rates,
-                                            seed=0)
+            models[name] = new_model(LAYOUTS["5x5_2_rooms"], "gnn", training, seed=0)
     rng = np.random.RandomState(0)
     seconds = {name: [] for name in models}
     for round_ in range(TIMED_EPOCHS + 1):
@@ -131,9 +129,8 @@ def main():
         train = make_buffers("random", layout_name, configs.EXPERIENCE[size],
                              configs.THESIS_SEED)["train"]
         training = configs.MODEL_TRAINING[size]
-        for kind in ("gnn", "nn"):
-            model = EnvironmentModel(kind, train["states"].shape[1], training.hidden_size,
-                                     training.learning_rates, seed=0)
+        for kind in KINDS:
+            model = new_model(LAYOUTS[layout_name], kind, training, seed=0)
             for parts in (("transition",), ("reward",), ("transition", "reward")):
                 seconds, fastest = time_epochs(model, train, training.batch_size, parts)
                 rows.append({"maze": layout_name[:3], "model": kind, "parts": "+".join(parts),

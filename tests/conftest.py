@@ -1,4 +1,5 @@
 import os
+import shutil
 import sys
 
 sys.path.insert(0, os.path.dirname(__file__))  # tests/reference.py
@@ -9,7 +10,10 @@ import pytest  # noqa: E402
 
 @pytest.fixture(scope="session")
 def quick_5_2_1(tmp_path_factory):
-    """One quick driver run of 5.2.1 (seed 1), shared by the driver and regression tests."""
+    """One quick driver run of 5.2.1 (seed 1), shared by the driver and regression tests.
+
+    Read it, never change it: a test that edits results works on `copy_results`.
+    """
     import run_experiments
     root = tmp_path_factory.mktemp("quick")
     assert run_experiments.main(["--experiment", "5.2.1", "--quick", "--out", str(root)]) == 0
@@ -23,3 +27,13 @@ def quick_5_2_2(quick_5_2_1):
     root = quick_5_2_1.parent
     assert run_experiments.main(["--experiment", "5.2.2", "--quick", "--out", str(root)]) == 0
     return root / "5.2.2"
+
+
+@pytest.fixture
+def copy_results(tmp_path):
+    """`copy_results(folder)`: a private copy of a results folder, under `tmp_path/copy/`."""
+    def copy(folder):
+        target = tmp_path / "copy" / folder.name
+        shutil.copytree(str(folder), str(target))
+        return target
+    return copy

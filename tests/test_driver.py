@@ -1,30 +1,46 @@
-"""The driver: what a quick run writes, and how bad input is refused without leftovers."""
+"""The driver: what a run writes, its figures, and how bad input is refused without leftovers."""
 import json
 import os
+import subprocess
+import sys
 
+import matplotlib.figure
+import matplotlib.image
 import numpy as np
 import pytest
+import tensorflow as tf
 
 import run_experiments
-from thesis_repro.experiments import common, exp_5_2_1
-from thesis_repro.experiments.exp_5_2_1.figures import FIGURES
+from thesis_repro.experiments import IMPLEMENTED, REGISTRY, common, exp_5_2_1, select
+from thesis_repro.experiments.exp_5_2_1 import figures as figures_5_2_1
+from thesis_repro.experiments.exp_5_2_2 import figures as figures_5_2_2
 
-SETTINGS = ["%s_%s" % (r, l) for r in ("fixed", "random") for l in
-            ("3x3_no_rooms", "3x3_2_rooms", "5x5_no_rooms", "5x5_2_rooms")]
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+SETTINGS = exp_5_2_1.unit_names(exp_5_2_1.Config())
+
+
+def _json(path):
+    return json.loads(path.read_text())
+
+
+def _umask():
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
 
 
 def test_quick_run_writes_every_expected_file(quick_5_2_1):
     out = quick_5_2_1
-    for name in FIGURES:  # Fig 6.1-6.3, 6.6-6.9, F.1, F.2, F.5
-        assert (out / (name + ".png")).stat().st_size > 10000
+    for name in figures_5_2_1.FIGURES:  # Fig 6.1-6.3, 6.6-6.9, F.1, F.2, F.5
+        assert (out / (name + ".png")).is_file()
     for setting in SETTINGS:
         for split in ("train", "test"):
             assert (out / "data" / ("%s_%s.npz" % (setting, split))).is_file()
         for kind in ("gnn", "nn"):
             assert (out / "checkpoints" / setting / kind / "model.ckpt.index").is_file()
             assert (out / "predictions" / ("%s_%s.npz" % (setting, kind))).is_file()
-    metrics = json.loads((out / "metrics.json").read_text())
-    curves = json.loads((out / "curves.json").read_text())
+            assert len(list((out / "tensorboard" / setting / kind).glob("events.out.*"))) == 1
+    metrics, curves = _json(out / "metrics.json"), _json(out / "curves.json")
     assert sorted(metrics) == sorted(SETTINGS) == sorted(curves)
     scores = metrics["random_3x3_2_rooms"]["gnn"]
     assert set(scores) >= {"test_set", "fig_5_5_maze", "seconds_per_epoch"}
@@ -33,41 +49,155 @@ def test_quick_run_writes_every_expected_file(quick_5_2_1):
     quick = exp_5_2_1.quick_config()
     assert len(curves["random_3x3_2_rooms"]["nn"]["train_loss_transition"]) == \
         quick.training[3].random_maze_epochs
-    record = json.loads((out / "run.json").read_text())
-    assert record["seed"] == 1 and record["quick"] is True
-    assert set(record["packages"]) >= {"tensorflow", "graph_nets", "sonnet", "numpy"}
-    assert record["packages"]["tensorflow"] == "1.15.5"
+    record = _json(out / "run.json")
+    assert record["seed"] == 1 and record["quick"] is True and record["only"] == []
     assert record["git_revision"] and record["step_caps"] == {"3": 18, "5": 50}
+    assert record["inputs"] == {} and len(record["numerics_fingerprint"]) == 12
     assert not [p for p in os.listdir(str(out.parent)) if p.startswith(".")]
+    assert os.stat(str(out)).st_mode & 0o777 == 0o777 & ~_umask()  # readable by others
 
 
-def test_plot_only_redraws_from_stored_data(quick_5_2_1):
-    figure = quick_5_2_1 / "fig_6_1.png"
-    figure.unlink()
-    assert run_experiments.main(["--experiment", "5.2.1", "--plot-only",
-                                 "--out", str(quick_5_2_1.parent)]) == 0
-    assert figure.stat().st_size > 10000
+def test_run_records_name_the_installed_version_of_every_pin(quick_5_2_1):
+    with open(os.path.join(ROOT, "requirements.txt")) as handle:
+        pins = dict(line.strip().split("==") for line in handle
+                    if "==" in line and not line.startswith("#"))
+    packages = _json(quick_5_2_1 / "run.json")["packages"]
+    assert {k: v for k, v in packages.items() if k != "python"} == pins
+    assert packages["python"].startswith("3.7.")
+
+
+def test_checkpoints_load_the_tf1_way(quick_5_2_1):
+    folder = quick_5_2_1 / "checkpoints" / "fixed_3x3_2_rooms" / "gnn"
+    assert tf.train.latest_checkpoint(str(folder)) == str(folder / "model.ckpt")
+    assert tf.train.load_checkpoint(str(folder)).has_tensor(
+        "gnn_reward/global_block/mlp/linear_out/w")
+
+
+class _Drawn(object):
+    """Records, for every figure saved, its file name and what each of its axes holds."""
+
+    def __init__(self, monkeypatch):
+        self.figures = {}
+        original = matplotlib.figure.Figure.savefig
+
+        def savefig(figure, path, **kwargs):
+            name = os.path.splitext(os.path.basename(str(path)))[0]
+            self.figures[name] = [len(ax.lines) + len(ax.collections) + len(ax.images)
+                                  + len(ax.patches) for ax in figure.axes]
+            return original(figure, path, **kwargs)
+        monkeypatch.setattr(matplotlib.figure.Figure, "savefig", savefig)
+
+
+def _inked_share(path):
+    """The share of pixels that are not the white background."""
+    image = matplotlib.image.imread(str(path))[..., :3]
+    return float((image < 0.95).any(axis=-1).mean())
+
+
+# figure -> axes it must have: a row per maze of that size (2) x 2 panels, Fig 6.3 one
+# panel per model, Fig F.5 the two random 2-room settings x 2 models; each 5.2.2 figure
+# four value maps, each with its colour bar.
+AXES = dict({name: 4 for name in figures_5_2_1.FIGURES}, fig_6_3=2,
+            **{name: 8 for name in figures_5_2_2.FIGURES})
+
+
+@pytest.mark.parametrize("experiment", ["5.2.1", "5.2.2"])
+def test_figures_draw_their_data(experiment, quick_5_2_2, copy_results, monkeypatch):
+    module = {"5.2.1": exp_5_2_1, "5.2.2": __import__(
+        "thesis_repro.experiments.exp_5_2_2", fromlist=["plot"])}[experiment]
+    names = (figures_5_2_1 if experiment == "5.2.1" else figures_5_2_2).FIGURES
+    folder = copy_results(quick_5_2_2.parent / experiment)
+    drawn = _Drawn(monkeypatch)
+    module.plot(str(folder))
+    assert sorted(drawn.figures) == sorted(names)
+    for name, artists in drawn.figures.items():
+        assert len(artists) == AXES[name], name
+        panels = artists if experiment == "5.2.1" else artists[0::2]  # 5.2.2: map, colour bar
+        assert all(count > 0 for count in panels), (name, artists)  # no empty panel
+        assert _inked_share(folder / (name + ".png")) > 0.03, name  # not a blank canvas
+
+
+def test_plot_only_redraws_every_figure_byte_for_byte(quick_5_2_2, copy_results):
+    for experiment in ("5.2.1", "5.2.2"):
+        copy = copy_results(quick_5_2_2.parent / experiment)
+        for png in copy.glob("*.png"):
+            png.unlink()
+        assert run_experiments.main(["--experiment", experiment, "--plot-only",
+                                     "--out", str(copy.parent)]) == 0
+        originals = sorted((quick_5_2_2.parent / experiment).glob("*.png"))
+        assert len(originals) >= 8
+        for original in originals + [quick_5_2_2.parent / experiment / "summary.md"]:
+            if original.exists():
+                assert (copy / original.name).read_bytes() == original.read_bytes(), original
+        assert not [p for p in os.listdir(str(copy.parent)) if p.startswith(".")]
 
 
 def _refused(capsys, argv):
     with pytest.raises(SystemExit) as exit_info:
         run_experiments.main(argv)
     assert exit_info.value.code == 2
-    return capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert "Traceback" not in err
+    return err
+
+
+ACCEPTED = ", ".join(IMPLEMENTED)
 
 
 @pytest.mark.parametrize("argv, message", [
-    (["--experiment", "6.1"], "unknown experiment '6.1'; accepted: 5.2.1, 5.2.2, all"),
-    (["--experiment", "5.2.3"], "not implemented yet; accepted: 5.2.1, 5.2.2, all"),
+    (["--experiment", "6.1"], "unknown experiment '6.1'; accepted: %s, all" % ACCEPTED),
     (["--experiment", "5.2.1", "--seed", "-1"], "--seed must be a non-negative integer"),
     (["--experiment", "5.2.1", "--seed", "one"], "invalid int value"),
     (["--experiment", "5.2.1", "--workers", "0"], "--workers must be 1 or more"),
     (["--quick"], "the following arguments are required: --experiment"),
+    (["--experiment", "5.2", "--only", "fixed_3x3_2_rooms"],
+     "--only needs a single experiment id, got 5.2.1, 5.2.2"),
+    (["--experiment", "5.2.1", "--only", "fixed_4x4"],
+     "unknown unit 'fixed_4x4' of experiment 5.2.1; accepted: fixed_3x3_no_rooms"),
+    (["--experiment", "5.2.1", "--only", "fixed_3x3_2_rooms", "--plot-only"],
+     "--only and --plot-only cannot be combined"),
 ])
 def test_bad_input_gets_a_clear_message(capsys, tmp_path, argv, message):
     err = _refused(capsys, argv + ["--out", str(tmp_path)])
     assert message in err
     assert os.listdir(str(tmp_path)) == []
+
+
+@pytest.mark.parametrize("planned", [i for i, module in REGISTRY.items() if module is None])
+def test_planned_ids_are_named_by_the_registry(capsys, tmp_path, planned):
+    err = _refused(capsys, ["--experiment", planned, "--out", str(tmp_path)])
+    assert "experiment %s is not implemented yet; accepted: %s, all" % (planned, ACCEPTED) \
+        in err
+    assert select("all") == list(IMPLEMENTED)
+
+
+def test_asking_the_driver_loads_no_experiment():
+    code = ("import sys, run_experiments\n"
+            "from thesis_repro.experiments import select\n"
+            "select('all')\n"
+            "try:\n"
+            "    run_experiments.main(['--experiment', '5.2.3'])\n"
+            "except SystemExit:\n"
+            "    pass\n"
+            "print(sorted(m for m in sys.modules if m.startswith(('tensorflow', 'gym', "
+            "'thesis_repro.experiments.exp'))))\n")
+    result = subprocess.run([sys.executable, "-c", code], cwd=ROOT, stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, universal_newlines=True, check=True)
+    assert result.stdout.strip() == "[]"
+    assert "not implemented yet" in result.stderr
+
+
+@pytest.mark.parametrize("make_out, message", [
+    (lambda tmp: "", "--out must name a folder, got an empty string"),
+    (lambda tmp: str(tmp.joinpath("file").write_text("x") and tmp / "file"), "is a file"),
+    (lambda tmp: "/proc/thesis_repro_results", "cannot write results under /proc"),
+])
+def test_bad_output_folders_are_refused(capsys, tmp_path, make_out, message):
+    out = make_out(tmp_path)
+    before = sorted(os.listdir(str(tmp_path)))
+    err = _refused(capsys, ["--experiment", "5.2.1", "--quick", "--out", out])
+    assert message in err
+    assert sorted(os.listdir(str(tmp_path))) == before
 
 
 def test_existing_results_are_not_half_overwritten(capsys, tmp_path):
@@ -80,9 +210,9 @@ def test_existing_results_are_not_half_overwritten(capsys, tmp_path):
 
 
 def test_a_failing_run_leaves_no_partial_results(tmp_path, monkeypatch):
-    def fail_midway(config, seed, out_dir, log, workers=1):
-        os.makedirs(os.path.join(out_dir, "data"))
-        np.save(os.path.join(out_dir, "data", "half.npy"), np.zeros(3))
+    def fail_midway(context):
+        os.makedirs(os.path.join(context.out_dir, "data"))
+        np.save(os.path.join(context.out_dir, "data", "half.npy"), np.zeros(3))
         raise RuntimeError("interrupted")
     monkeypatch.setattr(exp_5_2_1, "run", fail_midway)
     (tmp_path / "5.2.1").mkdir()
@@ -99,7 +229,7 @@ def test_overwriting_replaces_the_results_and_keeps_the_notes(tmp_path):
     target.mkdir()
     (target / "old.json").write_text("{}")
     (target / "README.md").write_text("claims checked by hand")
-    with common.atomic_output(str(target)) as staging:
+    with common.staged_output(str(target), {"run": 1}, common.Progress()) as staging:
         with open(os.path.join(staging, "metrics.json"), "w") as handle:
             handle.write("{}")
     assert sorted(os.listdir(str(target))) == ["README.md", "metrics.json"]
@@ -109,14 +239,31 @@ def test_overwriting_replaces_the_results_and_keeps_the_notes(tmp_path):
 
 def test_plot_only_needs_a_finished_run(capsys, tmp_path):
     err = _refused(capsys, ["--experiment", "5.2.1", "--plot-only", "--out", str(tmp_path)])
-    assert "--plot-only needs a finished run" in err
+    assert "run.json is missing" in err
+
+
+@pytest.mark.parametrize("damage, message", [
+    (lambda folder: (folder / "metrics.json").write_text('{"fixed_3x3'),
+     "cannot read .*metrics.json \\(Unterminated string"),
+    (lambda folder: (folder / "curves.json").write_text("{}"),
+     "the stored results in .*5.2.1 cannot be drawn"),
+])
+def test_plot_only_on_damaged_results_changes_nothing(capsys, quick_5_2_1, copy_results,
+                                                      damage, message):
+    folder = copy_results(quick_5_2_1)
+    damage(folder)
+    before = {p.name: p.read_bytes() for p in folder.iterdir() if p.is_file()}
+    err = _refused(capsys, ["--experiment", "5.2.1", "--plot-only", "--out", str(folder.parent)])
+    assert len(err.strip().splitlines()) == 1
+    assert __import__("re").search(message, err), err
+    assert {p.name: p.read_bytes() for p in folder.iterdir() if p.is_file()} == before
+    assert sorted(os.listdir(str(folder.parent))) == ["5.2.1"]
 
 
 def test_quick_5_2_2_writes_value_maps_and_the_generalisation_table(quick_5_2_2):
-    from thesis_repro.experiments.exp_5_2_2 import figures as figures_5_2_2
     for name in figures_5_2_2.FIGURES:  # Fig 6.4, 6.5, 6.10-6.13, F.3, F.4
-        assert (quick_5_2_2 / (name + ".png")).stat().st_size > 10000
-    metrics = json.loads((quick_5_2_2 / "metrics.json").read_text())
+        assert (quick_5_2_2 / (name + ".png")).is_file()
+    metrics = _json(quick_5_2_2 / "metrics.json")
     for setting in SETTINGS:
         assert set(metrics[setting]) == {"true", "gnn", "nn"}
         assert set(metrics[setting]["gnn"]) >= {"value_mae", "greedy_optimal_share",
@@ -126,9 +273,139 @@ def test_quick_5_2_2_writes_value_maps_and_the_generalisation_table(quick_5_2_2)
     assert set(table["summary"]["nn"]) == {"success_rate", "optimal_path_rate",
                                            "greedy_optimal_share", "value_mae"}
     assert "| 3x3_2_rooms | 2 | gnn |" in (quick_5_2_2 / "generalisation.md").read_text()
+    models = _json(quick_5_2_2.parent / "5.2.1" / "run.json")
+    inputs = _json(quick_5_2_2 / "run.json")["inputs"]["5.2.1"]
+    assert (inputs["seed"], inputs["quick"], inputs["git_revision"]) == (
+        1, True, models["git_revision"])
 
 
 def test_5_2_2_without_the_models_of_5_2_1_is_refused(capsys, tmp_path):
     err = _refused(capsys, ["--experiment", "5.2.2", "--quick", "--out", str(tmp_path)])
-    assert "experiment 5.2.2 needs the results of 5.2.1" in err
+    assert "needs the results of 5.2.1" in err
     assert os.listdir(str(tmp_path)) == []
+
+
+@pytest.mark.parametrize("options, message", [
+    (["--quick", "--seed", "2"], "made with seed 1 at --quick, this run needs seed 2 at "
+                                 "--quick; run: python run_experiments.py --experiment "
+                                 "5.2.1 --seed 2 --quick"),
+    ([], "made with seed 1 at --quick, this run needs seed 1 at thesis settings"),
+])
+def test_5_2_2_refuses_models_of_another_seed_or_mode(capsys, tmp_path, quick_5_2_1, options,
+                                                      message):
+    err = _refused(capsys, ["--experiment", "5.2.2", "--inputs", str(quick_5_2_1.parent),
+                            "--out", str(tmp_path)] + options)
+    assert message in err
+    assert os.listdir(str(tmp_path)) == []
+
+
+@pytest.mark.parametrize("damage, message", [
+    (lambda ckpt: (ckpt / "random_5x5_2_rooms" / "nn" / "model.ckpt.index").unlink(),
+     "no checkpoint at .*random_5x5_2_rooms/nn/model.ckpt"),
+    (lambda ckpt: [p.write_bytes(p.read_bytes()[:50]) for p in
+                   (ckpt / "fixed_5x5_no_rooms" / "gnn").glob("model.ckpt.data-*")],
+     "cannot restore the checkpoint .*fixed_5x5_no_rooms/gnn/model.ckpt \\(damaged"),
+])
+def test_5_2_2_checks_every_checkpoint_before_it_starts(capsys, tmp_path, quick_5_2_1,
+                                                        copy_results, damage, message):
+    models = copy_results(quick_5_2_1)
+    damage(models / "checkpoints")
+    out = tmp_path / "out"
+    err = _refused(capsys, ["--experiment", "5.2.2", "--quick", "--inputs",
+                            str(models.parent), "--out", str(out)])
+    assert __import__("re").search(message, err), err
+    assert not out.exists()
+
+
+def test_only_runs_the_named_units_without_figures(capsys, tmp_path, quick_5_2_1):
+    assert run_experiments.main(["--experiment", "5.2.1", "--quick", "--only",
+                                 "fixed_3x3_2_rooms", "--out", str(tmp_path)]) == 0
+    out = tmp_path / "5.2.1"
+    assert list(_json(out / "metrics.json")) == ["fixed_3x3_2_rooms"]
+    assert _json(out / "run.json")["only"] == ["fixed_3x3_2_rooms"]
+    assert not list(out.glob("*.png"))
+    assert _json(out / "curves.json")["fixed_3x3_2_rooms"] == \
+        _json(quick_5_2_1 / "curves.json")["fixed_3x3_2_rooms"]  # a unit does not depend on others
+    capsys.readouterr()
+    err = _refused(capsys, ["--experiment", "5.2.1", "--plot-only", "--out", str(tmp_path)])
+    assert "holds a partial run (--only fixed_3x3_2_rooms)" in err
+
+
+TWO_UNITS = ["--experiment", "5.2.1", "--quick", "--only", "fixed_3x3_no_rooms,fixed_3x3_2_rooms"]
+
+
+def _without_timings(metrics):
+    return {s: {k: {n: v for n, v in m.items() if n != "seconds_per_epoch"}
+                for k, m in kinds.items()} for s, kinds in metrics.items()}
+
+
+def _staging(root):
+    return sorted(p for p in os.listdir(str(root)) if p.startswith(".staging-5.2.1-"))
+
+
+def test_an_interrupted_run_resumes_with_the_numbers_of_an_uninterrupted_one(
+        capsys, tmp_path, monkeypatch, quick_5_2_1):
+    train = exp_5_2_1.train_setting
+
+    def interrupt_the_second(job):
+        if job.name == "fixed_3x3_2_rooms":
+            raise KeyboardInterrupt()
+        return train(job)
+    monkeypatch.setattr(exp_5_2_1, "train_setting", interrupt_the_second)
+    assert run_experiments.main(TWO_UNITS + ["--out", str(tmp_path)]) == 130
+    captured = capsys.readouterr()
+    assert captured.err.strip().splitlines() == [
+        "run_experiments.py: interrupted; the results folders are as they were before this run"]
+    assert "1 finished units kept in" in captured.out
+    assert len(_staging(tmp_path)) == 1 and not (tmp_path / "5.2.1").exists()
+    monkeypatch.setattr(exp_5_2_1, "train_setting", train)
+    assert run_experiments.main(TWO_UNITS + ["--out", str(tmp_path)]) == 0
+    out = capsys.readouterr().out
+    assert "resuming the interrupted run" in out and "1 of 2 units already finished" in out
+    assert out.count("fixed_3x3_no_rooms: ") == 0  # the finished unit was not trained again
+    resumed = tmp_path / "5.2.1"
+    stored = _json(quick_5_2_1 / "metrics.json")
+    assert _without_timings(_json(resumed / "metrics.json")) == _without_timings(
+        {s: stored[s] for s in ("fixed_3x3_no_rooms", "fixed_3x3_2_rooms")})
+    curves = _json(quick_5_2_1 / "curves.json")
+    assert _json(resumed / "curves.json") == {s: curves[s] for s in _json(resumed / "curves.json")}
+    assert _staging(tmp_path) == []
+
+
+def _driver(argv):
+    return subprocess.Popen([sys.executable, "run_experiments.py"] + argv, cwd=ROOT,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            universal_newlines=True)
+
+
+def _wait_for_a_unit(process):
+    """The progress lines up to the first finished unit."""
+    lines = []
+    for line in process.stdout:
+        lines.append(line)
+        if line.split("] ", 1)[-1].startswith("unit "):
+            return "".join(lines)
+    raise AssertionError("the run ended before it finished a unit: %s" % process.stderr.read())
+
+
+def test_sigterm_ends_in_one_line_and_a_kill_leaves_a_folder_the_next_run_removes(
+        capsys, tmp_path):
+    process = _driver(TWO_UNITS + ["--out", str(tmp_path)])
+    _wait_for_a_unit(process)
+    process.terminate()
+    out, err = process.communicate(timeout=120)
+    assert process.returncode == 130, err
+    assert err.strip().splitlines()[-1].startswith("run_experiments.py: interrupted")
+    assert "Traceback" not in err
+    assert len(_staging(tmp_path)) == 1
+    process = _driver(TWO_UNITS + ["--out", str(tmp_path), "--seed", "3"])
+    lines = _wait_for_a_unit(process)  # another seed: the seed-1 folder cannot be resumed
+    assert lines.count("left by an interrupted run with other settings (1 finished units)") == 1
+    process.kill()  # SIGKILL: nothing runs, the staging folder stays behind
+    process.communicate(timeout=60)
+    assert len(_staging(tmp_path)) == 1
+    assert run_experiments.main(TWO_UNITS + ["--out", str(tmp_path), "--seed", "3"]) == 0
+    out = capsys.readouterr().out
+    assert "resuming the interrupted run" in out and "1 of 2 units already finished" in out
+    assert _staging(tmp_path) == []
+    assert _json(tmp_path / "5.2.1" / "run.json")["seed"] == 3

@@ -113,3 +113,27 @@ def test_random_layouts_are_valid_repeatable_and_exclude_the_given_maze():
 def test_random_layout_needs_an_explicit_random_state():
     with pytest.raises(TypeError, match="RandomState"):
         random_layout(3, 2, rng=7)
+
+
+def test_step_after_the_end_is_an_error_until_reset():
+    maze = Maze(**LAYOUTS["3x3_no_rooms"])
+    maze.reset((2, 1))
+    assert maze.step(DOWN)[2]  # onto the target
+    with pytest.raises(RuntimeError, match="episode has ended.*reset"):
+        maze.step(LEFT)
+    maze.reset()
+    assert maze.step(RIGHT)[0][-1].tolist() == [1, 0]
+
+
+def test_render_draws_the_maze_as_text():
+    maze = Maze(**LAYOUTS["3x3_2_rooms"])
+    maze.reset()
+    assert maze.render() == "A..\n#.#\n..T\n"
+    with pytest.raises(ValueError, match="only in mode 'ansi'"):
+        maze.render("human")
+
+
+@pytest.mark.parametrize("action", [1.0, 4, "up", True])
+def test_move_validates_like_step(action):
+    with pytest.raises(ValueError, match="0 left, 1 right, 2 up, 3 down"):
+        Maze(3).move((0, 0), action)

@@ -4,9 +4,9 @@ import pytest
 import tensorflow as tf
 
 import reference
-from thesis_repro.envs import LAYOUTS
+from thesis_repro.envs import LAYOUTS, Maze
 from thesis_repro.envs.experience import every_transition
-from thesis_repro.models.losses import mse
+from thesis_repro.models.checkpoints import CheckpointError
 from thesis_repro.models.training import EnvironmentModel
 
 LR = {"transition": 1e-3, "reward": 1e-3}
@@ -14,7 +14,16 @@ H = 128
 
 
 def _model(kind, n_objects=4, hidden=H, seed=0):
-    return EnvironmentModel(kind, n_objects, hidden, LR, seed=seed)
+    return EnvironmentModel(kind, n_objects=n_objects, node_dim=2, num_actions=4,
+                            hidden_size=hidden, learning_rates=LR, seed=seed)
+
+
+def _every_transition(layout_name):
+    return every_transition(Maze(**LAYOUTS[layout_name]))
+
+
+def mse(predicted, target):
+    return float(np.mean(np.square(np.asarray(predicted, np.float64) - target)))
 
 
 def _shapes(model):
@@ -50,7 +59,7 @@ def test_nn_variables_match_fig_4_3():
 @pytest.mark.parametrize("kind", ["gnn", "nn"])
 def test_initialisation(kind):
     model = _model(kind)
-    batch = every_transition(LAYOUTS["3x3_2_rooms"])
+    batch = _every_transition("3x3_2_rooms")
     next_states, rewards = model.predict(batch["states"], batch["actions"])
     np.testing.assert_array_equal(next_states, batch["states"])  # T(s, a) = 0
     np.testing.assert_array_equal(rewards, 0.0)
@@ -81,7 +90,7 @@ def _randomise(model, seed=0):
 def test_models_compute_the_thesis_equations(kind):
     model = _model(kind, hidden=8)
     params = _randomise(model)
-    batch = every_transition(LAYOUTS["3x3_2_rooms"])
+    batch = _every_transition("3x3_2_rooms")
     next_states, rewards = model.predict(batch["states"], batch["actions"])
     for k in range(0, len(batch["actions"]), 5):
         s, action = batch["states"][k].astype(np.float64), batch["actions"][k]
@@ -100,7 +109,7 @@ def test_models_compute_the_thesis_equations(kind):
 def test_gnn_is_equivariant_to_permuting_the_non_agent_nodes():
     model = _model("gnn", n_objects=6, hidden=16)
     _randomise(model, seed=1)
-    batch = every_transition(LAYOUTS["5x5_2_rooms"])
+    batch = _every_transition("5x5_2_rooms")
     permutation = [3, 0, 4, 2, 1, 5]  # obstacles and target shuffled, agent kept last
     states, actions = batch["states"], batch["actions"]
     next_states, rewards = model.predict(states, actions)
@@ -115,7 +124,7 @@ def test_gnn_is_equivariant_to_permuting_the_non_agent_nodes():
 def test_losses_match_a_numpy_reference():
     model = _model("nn", hidden=8)
     _randomise(model, seed=2)
-    batch = every_transition(LAYOUTS["3x3_2_rooms"])
+    batch = _every_transition("3x3_2_rooms")
     losses = model.evaluate(batch)
     next_states, rewards = model.predict(batch["states"], batch["actions"])
     assert losses["transition"] == pytest.approx(mse(next_states, batch["next_states"]),
@@ -127,7 +136,7 @@ def test_losses_match_a_numpy_reference():
 @pytest.mark.parametrize("kind", ["gnn", "nn"])
 def test_training_lowers_the_loss(kind):
     model = _model(kind, hidden=32)
-    batch = every_transition(LAYOUTS["3x3_2_rooms"])
+    batch = _every_transition("3x3_2_rooms")
     before = model.evaluate(batch)
     model.fit(batch, batch, epochs=30, batch_size=8, rng=np.random.RandomState(0))
     after = model.evaluate(batch)
@@ -139,7 +148,7 @@ def test_training_lowers_the_loss(kind):
 
 @pytest.mark.parametrize("kind", ["gnn", "nn"])
 def test_one_seed_gives_identical_numbers(kind, tmp_path):
-    batch = every_transition(LAYOUTS["3x3_2_rooms"])
+    batch = _every_transition("3x3_2_rooms")
     runs = []
     for _ in range(2):  # two independent models, graphs and sessions
         model = _model(kind, hidden=16, seed=5)
@@ -154,7 +163,7 @@ def test_one_seed_gives_identical_numbers(kind, tmp_path):
 
 
 def test_checkpoints_restore_the_same_predictions(tmp_path):
-    batch = every_transition(LAYOUTS["3x3_2_rooms"])
+    batch = _every_transition("3x3_2_rooms")
     model = _model("gnn", hidden=16)
     model.fit(batch, batch, epochs=2, batch_size=8, rng=np.random.RandomState(0))
     model.save(str(tmp_path / "ckpt"))
@@ -163,5 +172,32 @@ def test_checkpoints_restore_the_same_predictions(tmp_path):
     for a, b in zip(model.predict(batch["states"], batch["actions"]),
                     restored.predict(batch["states"], batch["actions"])):
         np.testing.assert_array_equal(a, b)
-    with pytest.raises(FileNotFoundError, match="no checkpoint"):
-        restored.restore(str(tmp_path / "missing"))
+
+
+def test_checkpoints_load_the_tf1_way_after_their_folder_moves(tmp_path):
+    model = _model("nn", hidden=8)
+    model.save(str(tmp_path / "first"))
+    (tmp_path / "first").rename(tmp_path / "moved")  # as a staging folder becomes results/
+    path = tf.train.latest_checkpoint(str(tmp_path / "moved"))
+    assert path == str(tmp_path / "moved" / "model.ckpt")
+    stored = dict(tf.train.list_variables(path))
+    assert stored == {v.op.name: v.shape.as_list() for v in model.model_variables}
+
+
+def test_bad_checkpoints_are_refused_with_a_clear_message(tmp_path):
+    model = _model("gnn", hidden=16)
+    model.save(str(tmp_path / "gnn"))
+    with pytest.raises(CheckpointError, match="no checkpoint at .*missing"):
+        _model("gnn", hidden=16).restore(str(tmp_path / "missing"))
+    with pytest.raises(CheckpointError, match="another model definition.*other shape: gnn"):
+        _model("gnn", hidden=8).restore(str(tmp_path / "gnn"))  # another H
+    with pytest.raises(CheckpointError, match="another model definition.*missing: nn_"):
+        _model("nn", hidden=16).restore(str(tmp_path / "gnn"))  # another kind
+    data = next((tmp_path / "gnn").glob("model.ckpt.data-*"))
+    data.write_bytes(data.read_bytes()[:100])  # a damaged (cut) data file
+    with pytest.raises(CheckpointError, match="cannot restore the checkpoint .*damaged"):
+        _model("gnn", hidden=16).restore(str(tmp_path / "gnn"))
+    index = tmp_path / "gnn" / "model.ckpt.index"
+    index.write_bytes(b"not a checkpoint index")
+    with pytest.raises(CheckpointError, match="cannot read the checkpoint .*damaged"):
+        _model("gnn", hidden=16).restore(str(tmp_path / "gnn"))

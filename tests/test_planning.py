@@ -3,6 +3,7 @@ import dataclasses
 
 import numpy as np
 import pytest
+import tensorflow as tf
 
 from thesis_repro import configs
 from thesis_repro.agents import DQNAgent, bellman_targets, epsilon_at, train
@@ -76,12 +77,13 @@ def test_true_world_steps_like_the_maze_without_its_cap():
 
 
 def test_learned_world_refuses_a_model_of_another_size():
-    model = EnvironmentModel("nn", 4, 8, {"transition": 0.0, "reward": 0.0}, seed=0)
+    model = EnvironmentModel("nn", n_objects=4, node_dim=2, num_actions=4, hidden_size=8,
+                             learning_rates={"transition": 0.0, "reward": 0.0}, seed=0)
     with pytest.raises(ValueError, match="trained on 3x3 mazes with 4 objects.*5x5 maze"):
-        LearnedWorld(Maze(5, obstacles=[(0, 2), (1, 2)]), model, model_size=3)
+        LearnedWorld(Maze(5, obstacles=[(0, 2), (1, 2)]), model, 3, Maze.terminal_threshold)
     with pytest.raises(ValueError, match="4 objects.*with 2 objects"):
-        LearnedWorld(Maze(3), model, model_size=3)
-    world = LearnedWorld(Maze(**LAYOUTS["3x3_2_rooms"]), model, model_size=3)
+        LearnedWorld(Maze(3), model, 3, Maze.terminal_threshold)
+    world = LearnedWorld(Maze(**LAYOUTS["3x3_2_rooms"]), model, 3, Maze.terminal_threshold)
     state, reward, terminal = world.step(1)  # a fresh model predicts no change, reward 0
     np.testing.assert_array_equal(state, Maze(**LAYOUTS["3x3_2_rooms"]).state())
     assert reward == 0.0 and terminal  # 0 is nearer the terminal reward than -1
@@ -113,7 +115,8 @@ def test_a_trained_dqn_finds_the_optimal_path_in_the_true_maze():
     config = configs.DQN  # Table 5.3 as it stands: about a second on the 3x3 maze
     agent = DQNAgent(2 * maze.n_objects, 4, config, seed=0)
     train(agent, TrueWorld(maze), np.random.RandomState(0))
-    scores, values, v_star, path = score(agent, TrueWorld(maze), config.gamma, cap=18)
+    v_star = value_iteration(maze, config.gamma)
+    scores, values, path = score(agent, TrueWorld(maze), v_star, config.gamma, cap=18)
     assert scores["reaches_target"] and scores["optimal_path"]
     assert scores["path_length"] == scores["shortest_path_length"] == 4
     assert path[0] == [0, 0] and path[-1] == [2, 2]
@@ -134,9 +137,29 @@ def test_unseen_mazes_are_new_solvable_and_distinct(quick_5_2_1):
         assert shortest_path_lengths(Maze(**maze))[maze["start"]] is not None
 
 
-def test_bootstrap_interval_brackets_the_mean():
-    from thesis_repro.experiments.exp_5_2_2 import bootstrap_interval
-    result = bootstrap_interval([1.0, 0.0, 1.0, 1.0], samples=2000, seed=0)
-    assert result["mean"] == 0.75
-    assert 0.0 <= result["ci95"][0] < 0.75 < result["ci95"][1] <= 1.0
-    assert bootstrap_interval([1.0, 0.0, 1.0, 1.0], samples=2000, seed=0) == result
+def test_bootstrap_interval_on_hand_computed_cases():
+    from thesis_repro.statistics import bootstrap_interval
+    # All equal: every resample has the same mean.
+    assert bootstrap_interval([2.5] * 7, samples=500, seed=0) == {"mean": 2.5,
+                                                                 "ci95": [2.5, 2.5]}
+    # [0, 1]: resample means 0, 0.5, 1 with chances 1/4, 1/2, 1/4, so the 2.5% and
+    # 97.5% points are 0 and 1.
+    assert bootstrap_interval([0.0, 1.0], samples=10000, seed=0)["ci95"] == [0.0, 1.0]
+    # One success in 40: the resampled count k is Binomial(40, 1/40); P(k <= 2) = 0.922
+    # and P(k <= 3) = 0.983, so the 97.5% point is 3/40; P(k = 0) = 0.363, so 2.5% is 0.
+    result = bootstrap_interval([0.0] * 39 + [1.0], samples=10000, seed=3)
+    assert result == {"mean": 0.025, "ci95": [0.0, 0.075]}
+    assert bootstrap_interval([0.0] * 39 + [1.0], samples=10000, seed=3) == result
+
+
+def test_q_network_variables_match_fig_5_4():
+    agent = DQNAgent(state_dim=8, num_actions=4, config=configs.DQN, seed=0)
+    with agent.graph.as_default():
+        shapes = {v.op.name: v.shape.as_list() for v in tf.trainable_variables()}
+    agent.close()
+    expected = {}
+    for network in ("q_network", "target_network"):  # Fig 5.4: 128 ReLU, 128 ReLU, linear
+        expected.update({network + "/linear_0/w": [8, 128], network + "/linear_0/b": [128],
+                         network + "/linear_1/w": [128, 128], network + "/linear_1/b": [128],
+                         network + "/linear_out/w": [128, 4], network + "/linear_out/b": [4]})
+    assert shapes == expected

@@ -1,55 +1,54 @@
-"""Fresh quick runs against the quick-run numbers stored in results/quick/ by the driver.
+"""Tier 1: fresh quick runs against the quick-run numbers stored in results/quick/ by the driver.
 
-Tolerance: relative 1e-4 (absolute 1e-6 near zero). With one seed the numbers are
-equal bit for bit on this machine (test_models, test_planning); the tolerance only
-admits floating-point summation order on another CPU. It is far below the spread
-over seeds: changing the seed of the quick 5.2.1 run moves its metrics by a median
-of 1.6-2.3% (seeds 2 and 3 against seed 1), so any change in what the code computes
-shows up as a failure.
+Tolerance (`comparison.Bitwise`): relative 1e-4 (absolute 1e-6 near zero). With one seed
+the numbers are equal bit for bit on one machine (test_models, test_planning); the
+tolerance admits the last-bit differences of another processor (TensorFlow's CPU kernels
+choose their instructions by the processor), which over the 2-3 epochs and 6 episodes
+of a quick run stay below 1e-7. It is far below the spread over seeds: changing the
+seed of the quick 5.2.1 run moves its metrics by a median of 1.6-2.3% (seeds 2 and 3
+against seed 1), so any change in what the code computes shows up as a failure.
+
+This tier proves that today's code computes what the stored quick run computed; that
+the committed thesis-setting results belong to today's code is tier 2's
+(test_thesis_settings.py).
 """
-import json
-import math
 import os
 
 import pytest
 
+from comparison import Bitwise, is_number, mismatches, read_leaves
+
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 STORED = os.path.join(ROOT, "results", "quick")
-RTOL, ATOL = 1e-4, 1e-6
-SKIPPED = ("seconds_per_epoch",)  # timings are not results
+# What each experiment stores: its scores and the data behind its figures.
+STORED_FILES = {"5.2.1": ("metrics.json", "curves.json"),
+                "5.2.2": ("metrics.json", "histories.json", "maps.json")}
+COMMAND = "python run_experiments.py --experiment %s --quick --overwrite"
 
 
-def leaves(data, path=()):
-    if isinstance(data, dict):
-        for key, value in data.items():
-            if key not in SKIPPED:
-                yield from leaves(value, path + (key,))
-    elif isinstance(data, list):
-        for index, value in enumerate(data):
-            yield from leaves(value, path + (str(index),))
-    else:
-        yield "/".join(path), data
-
-
-def compare(fresh_path, stored_path):
-    with open(fresh_path) as f, open(stored_path) as s:
-        fresh, stored = dict(leaves(json.load(f))), dict(leaves(json.load(s)))
+def compare(fresh_path, stored_path, experiment):
+    fresh, stored = read_leaves(fresh_path), read_leaves(stored_path)
+    wrong = mismatches(fresh, stored, Bitwise())
+    assert not wrong, "%d numbers of %s differ from %s (%s), e.g. %s; if the change is " \
+        "meant, regenerate them with: %s" % (len(wrong), fresh_path, stored_path,
+                                             Bitwise.name, wrong[:3], COMMAND % experiment)
+    assert sum(isinstance(v, float) for v in stored.values()) > 50  # real numbers compared
     assert sorted(fresh) == sorted(stored)
-    numbers = 0
-    for key, expected in stored.items():
-        actual = fresh[key]
-        if isinstance(expected, float) and not isinstance(expected, bool):
-            assert math.isclose(actual, expected, rel_tol=RTOL, abs_tol=ATOL), \
-                "%s: fresh %r, stored %r" % (key, actual, expected)
-            numbers += 1
-        else:
-            assert actual == expected, "%s: fresh %r, stored %r" % (key, actual, expected)
-    assert numbers > 50  # the comparison covers real numbers, not only flags
 
 
-def test_quick_5_2_1_matches_the_stored_numbers(quick_5_2_1):
-    compare(str(quick_5_2_1 / "metrics.json"), os.path.join(STORED, "5.2.1", "metrics.json"))
+@pytest.mark.parametrize("name", STORED_FILES["5.2.1"])
+def test_quick_5_2_1_matches_the_stored_numbers(quick_5_2_1, name):
+    compare(str(quick_5_2_1 / name), os.path.join(STORED, "5.2.1", name), "5.2.1")
 
 
-def test_quick_5_2_2_matches_the_stored_numbers(quick_5_2_2):
-    compare(str(quick_5_2_2 / "metrics.json"), os.path.join(STORED, "5.2.2", "metrics.json"))
+@pytest.mark.parametrize("name", STORED_FILES["5.2.2"])
+def test_quick_5_2_2_matches_the_stored_numbers(quick_5_2_2, name):
+    compare(str(quick_5_2_2 / name), os.path.join(STORED, "5.2.2", name), "5.2.2")
+
+
+def test_the_comparison_fails_on_a_changed_number(quick_5_2_1):
+    stored = read_leaves(os.path.join(STORED, "5.2.1", "metrics.json"))
+    key = "random_5x5_2_rooms/nn/test_set/reward/mse"
+    changed = dict(stored, **{key: stored[key] * (1 + 2e-4)})
+    assert mismatches(changed, stored, Bitwise()) == [(key, changed[key], stored[key])]
+    assert is_number(stored[key])

@@ -3,11 +3,15 @@
 The agent learns in a `World` (`planning.worlds`): the true maze or a learned
 environment model; it only ever sees states, rewards and terminal flags.
 """
+import time
+
 import numpy as np
 import sonnet as snt
 import tensorflow as tf
 
-from thesis_repro.models.training import session_config
+from thesis_repro.progress import time_left
+from thesis_repro.sessions import session_config
+from thesis_repro.summaries import ScalarWriter
 
 
 def epsilon_at(episode, config):
@@ -116,14 +120,21 @@ class DQNAgent(object):
         self.session.close()
 
 
-def train(agent, world, rng, log=None, label=""):
+def train(agent, world, rng, log=None, label="", summary_dir=None):
     """Algorithm 4 in `world` for `config.episodes` episodes of at most `max_steps` steps.
 
-    Returns the per-episode return and length and the mean loss of each episode.
+    Returns the per-episode return and length and the mean loss of each episode; with
+    `summary_dir` they are also written there as TensorBoard scalars.
     """
+    with ScalarWriter(summary_dir) as scalars:
+        return _train(agent, world, rng, log, label, scalars)
+
+
+def _train(agent, world, rng, log, label, scalars):
     config = agent.config
     history = {"returns": [], "lengths": [], "losses": [], "epsilon": []}
     log_every = max(1, config.episodes // 10)
+    started = time.time()
     for episode in range(config.episodes):
         epsilon = epsilon_at(episode, config)
         state = world.vector(world.reset(
@@ -144,7 +155,9 @@ def train(agent, world, rng, log=None, label=""):
         history["lengths"].append(steps)
         history["losses"].append(float(np.mean(losses)) if losses else None)
         history["epsilon"].append(epsilon)
+        scalars.write(episode + 1, {name: values[-1] for name, values in history.items()})
         if log is not None and ((episode + 1) % log_every == 0 or episode + 1 == config.episodes):
-            log("%s episode %d/%d  epsilon %.2f  return %.1f  steps %d"
-                % (label, episode + 1, config.episodes, epsilon, total, steps))
+            log("%s episode %d/%d  epsilon %.2f  return %.1f  steps %d  %s"
+                % (label, episode + 1, config.episodes, epsilon, total, steps,
+                   time_left(started, episode + 1, config.episodes)))
     return history

@@ -7,19 +7,11 @@ concatenates the same coordinates.
 """
 import numpy as np
 
-AGENT_NODE = -1  # the agent is the last object of every state
-
 
 def vector_state(states):
     """Fig 4.1c: `[B, N, D]` -> `[B, N * D]`, nodes in their fixed order (Sec 5.2.2)."""
     states = np.asarray(states)
     return states.reshape(states.shape[0], -1)
-
-
-def one_hot(actions, num_actions):
-    """`[B]` integer actions -> `[B, num_actions]` float32 one-hot rows."""
-    actions = np.asarray(actions)
-    return np.eye(num_actions, dtype=np.float32)[actions]
 
 
 def fully_connected_edges(n_nodes):
@@ -30,11 +22,3 @@ def fully_connected_edges(n_nodes):
     pairs = [(j, i) for i in range(n_nodes) for j in range(n_nodes) if i != j]
     senders, receivers = (np.array(side, dtype=np.int32) for side in zip(*pairs))
     return senders, receivers
-
-
-def graph_state(state):
-    """Fig 4.1b: one state `[N, D]` as a graph_nets data dict."""
-    state = np.asarray(state, dtype=np.float32)
-    senders, receivers = fully_connected_edges(state.shape[0])
-    return {"nodes": state, "senders": senders, "receivers": receivers,
-            "edges": None, "globals": None}

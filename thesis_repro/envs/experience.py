@@ -1,69 +1,81 @@
-"""Experience samples by random interaction (Algorithm 5, Table 5.1)."""
+"""Experience samples by random interaction (Algorithm 5, Table 5.1), for any gym.Env.
+
+A buffer is a dict of arrays with one row per transition. Observations are stored in
+their own dtype (float32 positions for the maze, uint8 images for pixels).
+"""
 import numpy as np
 
-from thesis_repro.envs.maze import NUM_ACTIONS, Maze
-
+# Transition fields and their dtypes; `states` and `next_states` keep the observation's.
 FIELDS = ("states", "actions", "rewards", "next_states", "dones", "sample_nr", "episode")
-DTYPES = (np.float32, np.int32, np.float32, np.float32, np.bool_, np.int32, np.int32)
+FIXED_DTYPES = {"actions": np.int32, "rewards": np.float32, "dones": np.bool_,
+                "sample_nr": np.int32, "episode": np.int32}
 
 
 def _to_arrays(rows):
-    return {name: np.array(rows[name], dtype=dtype) for name, dtype in zip(FIELDS, DTYPES)}
+    return {name: np.array(values, dtype=FIXED_DTYPES.get(name, np.asarray(values[0]).dtype))
+            for name, values in rows.items()}
 
 
-def gather(layouts, rng):
-    """Run one random-policy episode per layout and store every transition (Algorithm 5).
+def _append(rows, **values):
+    for name, value in values.items():
+        rows.setdefault(name, []).append(value)
+
+
+def gather(make_env, n_episodes, rng, info_keys=()):
+    """Run `n_episodes` random-policy episodes and store every transition (Algorithm 5).
 
     Args:
-      layouts: a sequence of layout dicts (`size, obstacles, start, target`), one per
-        episode; a fixed maze repeats one layout, a random setting draws one each.
+      make_env: `make_env(episode) -> gym.Env`, the environment of each episode (a fixed
+        maze returns the same layout every time, a random setting a new one).
+      n_episodes: number of episodes.
       rng: `numpy.random.RandomState` that picks the random actions.
+      info_keys: `info` entries stored beside the transition (analysis only).
 
     Returns:
-      A dict of arrays, one row per transition: `states [M, N, 2]`, `actions [M]`,
-      `rewards [M]`, `next_states [M, N, 2]`, `dones [M]` (True when the target was
-      reached, False at the step cap), `sample_nr [M]` and `episode [M]`.
+      A dict of arrays, one row per transition: `states [M, ...]`, `actions [M]`,
+      `rewards [M]`, `next_states [M, ...]`, `dones [M]` (True when the episode reached
+      its terminal state, False at the step cap), `sample_nr [M]`, `episode [M]`, and
+      one array per `info_keys` entry.
     """
-    rows = {name: [] for name in FIELDS}
-    for episode, layout in enumerate(layouts):
-        maze = Maze(**layout)
-        state, done = maze.reset(), False
+    rows = {}
+    sample_nr = 0
+    for episode in range(n_episodes):
+        env = make_env(episode)
+        state, done = env.reset(), False
         while not done:
-            action = int(rng.randint(NUM_ACTIONS))
-            next_state, reward, done, info = maze.step(action)
-            for name, value in zip(FIELDS, (state, action, reward, next_state,
-                                            done and not info["truncated"],
-                                            len(rows["actions"]), episode)):
-                rows[name].append(value)
+            action = int(rng.randint(env.action_space.n))
+            next_state, reward, done, info = env.step(action)
+            _append(rows, states=state, actions=action, rewards=reward, next_states=next_state,
+                    dones=done and not info["truncated"], sample_nr=sample_nr, episode=episode,
+                    **{key: info[key] for key in info_keys})
+            sample_nr += 1
             state = next_state
     return _to_arrays(rows)
 
 
 def save_buffer(path, buffer):
     """Store a buffer as a plain `.npz` (no pickles)."""
-    np.savez_compressed(path, **{name: buffer[name] for name in FIELDS})
+    np.savez_compressed(path, **buffer)
 
 
 def load_buffer(path):
     with np.load(path, allow_pickle=False) as data:
-        return {name: data[name] for name in FIELDS}
+        return {name: data[name] for name in data.files}
 
 
-def every_transition(layout):
+def every_transition(maze):
     """Every `(state, action)` of one maze: the agent on each free non-target cell, each action.
 
     Used to score a model on a whole Fig 5.5 maze rather than on a random sample of it.
     Returns a buffer dict like `gather` (`sample_nr` counts rows, `episode` is 0).
     """
-    maze = Maze(**layout)
-    rows = {name: [] for name in FIELDS}
+    rows = {}
     for cell in maze.free_cells():
         if cell == maze.target:
             continue
-        for action in range(NUM_ACTIONS):
+        for action in range(maze.action_space.n):
             after = maze.move(cell, action)
-            for name, value in zip(FIELDS, (maze.state(cell), action, maze.reward(after),
-                                            maze.state(after), after == maze.target,
-                                            len(rows["actions"]), 0)):
-                rows[name].append(value)
+            _append(rows, states=maze.state(cell), actions=action, rewards=maze.reward(after),
+                    next_states=maze.state(after), dones=after == maze.target,
+                    sample_nr=len(rows.get("actions", ())), episode=0)
     return _to_arrays(rows)

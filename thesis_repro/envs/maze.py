@@ -3,8 +3,7 @@ import gym
 import numpy as np
 from gym import spaces
 
-# Action ids (Sec 5.1.2): four cardinal moves, no rotation.
-LEFT, RIGHT, UP, DOWN = 0, 1, 2, 3
+# Action ids (Sec 5.1.2): four cardinal moves, no rotation; 0 left, 1 right, 2 up, 3 down.
 ACTION_NAMES = ("left", "right", "up", "down")
 MOVES = ((-1, 0), (1, 0), (0, -1), (0, 1))  # (dx, dy) per action; y grows downwards
 NUM_ACTIONS = len(MOVES)
@@ -12,8 +11,11 @@ NUM_ACTIONS = len(MOVES)
 # Reward of Eq 5.1.
 REWARD_TARGET = 0.0
 REWARD_STEP = -1.0
+# A predicted reward above this is read as the terminal one (the midpoint of Eq 5.1's two
+# rewards): how a learned model of this maze ends an episode (DEVIATIONS.md, Sec 5.2.2).
+TERMINAL_THRESHOLD = (REWARD_TARGET + REWARD_STEP) / 2.0
 
-# Fig 5.5, from the author's maze_definition.py (SPEC section 1); start (0, 0) and
+# Fig 5.5 (Sec 5.2.1), as the author's maze_definition.py defines it; start (0, 0) and
 # target (size-1, size-1). Obstacles are listed in row-major order.
 LAYOUTS = {
     "3x3_no_rooms": dict(size=3, obstacles=(), start=(0, 0), target=(2, 2)),
@@ -49,14 +51,16 @@ class Maze(gym.Env):
 
     ## Termination
     `done` on reaching the target, or after `2 x size x size` steps (Table 5.1);
-    `info['truncated']` is True only in the second case.
+    `info['truncated']` is True only in the second case. `step` after `done` is an
+    error until `reset`. A reward above `terminal_threshold` is the terminal one.
 
     ## Configurations
     `LAYOUTS` holds the four evaluation mazes of Fig 5.5; `random_layout` draws the
     random mazes of Algorithm 5.
     """
 
-    metadata = {"render.modes": []}
+    metadata = {"render.modes": ["ansi"]}
+    terminal_threshold = TERMINAL_THRESHOLD
 
     def __init__(self, size, obstacles=(), start=(0, 0), target=None):
         if not isinstance(size, (int, np.integer)) or isinstance(size, bool) or size < 2:
@@ -81,6 +85,7 @@ class Maze(gym.Env):
             low=0, high=self.size - 1, shape=(len(self.obstacles) + 2, 2), dtype=np.float32)
         self.agent = self.start
         self.steps = 0
+        self.done = False
 
     def _check_position(self, position, what):
         try:
@@ -108,12 +113,17 @@ class Maze(gym.Env):
         agent = self.agent if agent is None else agent
         return np.array(self.obstacles + (self.target, agent), dtype=np.float32).reshape(-1, 2)
 
+    @staticmethod
+    def _check_action(action):
+        if isinstance(action, (bool, np.bool_)) or not isinstance(action, (int, np.integer)) \
+                or not 0 <= action < NUM_ACTIONS:
+            raise ValueError("action must be an integer 0-3 (0 left, 1 right, 2 up, 3 down); "
+                             "got %r" % (action,))
+        return int(action)
+
     def move(self, position, action):
         """Where `action` takes an agent standing at `position` (bumps stay put)."""
-        if action not in range(NUM_ACTIONS):
-            raise ValueError("action must be one of 0 left, 1 right, 2 up, 3 down; got %r"
-                             % (action,))
-        dx, dy = MOVES[action]
+        dx, dy = MOVES[self._check_action(action)]
         x, y = position[0] + dx, position[1] + dy
         if not (0 <= x < self.size and 0 <= y < self.size) or (x, y) in self._blocked:
             return position
@@ -130,21 +140,28 @@ class Maze(gym.Env):
             raise ValueError("agent must start on a free, non-target cell, got %s" % (agent,))
         self.agent = agent
         self.steps = 0
+        self.done = False
         return self.state()
 
     def step(self, action):
-        if isinstance(action, (bool, np.bool_)) or not isinstance(action, (int, np.integer)):
-            raise ValueError("action must be an integer 0-3 (0 left, 1 right, 2 up, 3 down); "
-                             "got %r" % (action,))
-        self.agent = self.move(self.agent, int(action))
+        if self.done:
+            raise RuntimeError("the episode has ended (target reached or step cap); "
+                               "call reset() before step()")
+        self.agent = self.move(self.agent, action)
         self.steps += 1
         reached = self.agent == self.target
         truncated = not reached and self.steps >= self.max_steps
-        return self.state(), self.reward(self.agent), reached or truncated, \
-            {"truncated": truncated}
+        self.done = reached or truncated
+        return self.state(), self.reward(self.agent), self.done, {"truncated": truncated}
 
-    def render(self, mode="human"):
-        raise NotImplementedError("Maze has no renderer; see thesis_repro.plots")
+    def render(self, mode="ansi"):
+        """The maze as text, a row per line: `A` agent, `T` target, `#` obstacle, `.` free."""
+        if mode != "ansi":
+            raise ValueError("Maze renders only in mode 'ansi' (text), got %r" % (mode,))
+        marks = {p: "#" for p in self.obstacles}
+        marks.update({self.target: "T", self.agent: "A"})
+        return "\n".join("".join(marks.get((x, y), ".") for x in range(self.size))
+                         for y in range(self.size)) + "\n"
 
 
 def layout_key(layout):

@@ -1,30 +1,43 @@
-"""One module per thesis experiment, looked up by its section id (SPEC section 0).
+"""The thesis experiments, by section id; a module is imported only when it runs.
 
-Each module exposes `Config` (a frozen dataclass mirroring the thesis tables),
-`quick_config()`, `run(config, seed, out_dir, log, workers)` and `plot(out_dir)`.
+Each experiment module exposes `EXPERIMENT_ID`, `REQUIRES` (the ids whose finished
+results it reads), `Config` (a frozen dataclass mirroring the thesis tables),
+`quick_config()`, `unit_names(config)` (what `--only` may name), `check_inputs(context)`,
+`run(context)` (a `common.RunContext`) and `plot(out_dir)`.
 """
-from thesis_repro.experiments import exp_5_2_1, exp_5_2_2
+import importlib
 
-EXPERIMENTS = {
-    "5.2.1": exp_5_2_1,
-    "5.2.2": exp_5_2_2,
+# Every experiment id of the thesis (Ch 5) -> the module that runs it, None while planned.
+REGISTRY = {
+    "5.2.1": "thesis_repro.experiments.exp_5_2_1",
+    "5.2.2": "thesis_repro.experiments.exp_5_2_2",
+    "5.2.3": None,
+    "5.2.4": None,
+    "E": None,
 }
+IMPLEMENTED = tuple(i for i, module in REGISTRY.items() if module is not None)
 
-# Ids of the thesis that have no module yet (SPEC section 0).
-PLANNED = ("5.2.3", "5.2.4", "E")
+
+def load(experiment_id):
+    """The module of an implemented experiment id (imported now, not before)."""
+    return importlib.import_module(REGISTRY[experiment_id])
 
 
 def select(experiment_id):
-    """The ids that `--experiment experiment_id` names: an id, a prefix such as `5.2`, or `all`."""
+    """The ids that `--experiment experiment_id` names: an id, a prefix such as `5.2`, or `all`.
+
+    Raises:
+      KeyError: with a message that lists the accepted values.
+    """
     if experiment_id == "all":
-        return sorted(EXPERIMENTS)
-    if experiment_id in EXPERIMENTS:
+        return list(IMPLEMENTED)
+    if experiment_id in IMPLEMENTED:
         return [experiment_id]
-    chosen = sorted(i for i in EXPERIMENTS if i.startswith(experiment_id + "."))
+    chosen = [i for i in IMPLEMENTED if i.startswith(experiment_id + ".")]
     if chosen:
         return chosen
-    accepted = sorted(EXPERIMENTS) + ["all", "a prefix such as 5.2"]
-    if experiment_id in PLANNED:
+    accepted = ", ".join(list(IMPLEMENTED) + ["all", "a prefix such as 5.2"])
+    if experiment_id in REGISTRY:
         raise KeyError("experiment %s is not implemented yet; accepted: %s"
-                       % (experiment_id, ", ".join(accepted)))
-    raise KeyError("unknown experiment %r; accepted: %s" % (experiment_id, ", ".join(accepted)))
+                       % (experiment_id, accepted))
+    raise KeyError("unknown experiment %r; accepted: %s" % (experiment_id, accepted))

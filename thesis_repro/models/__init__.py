@@ -18,6 +18,7 @@ def _nn(node_dim, num_actions, hidden_size, action_nodes):
 
 
 MODEL_KINDS = {"gnn": _gnn, "nn": _nn}
+KINDS = tuple(MODEL_KINDS)  # the two environment models the thesis compares
 
 
 def make_models(kind, node_dim, num_actions, hidden_size, action_nodes="agent"):

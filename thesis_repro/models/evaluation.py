@@ -1,8 +1,6 @@
 """Scores of a learned environment model beyond the thesis's MSE (Sec 6.1, 6.2)."""
 import numpy as np
 
-from thesis_repro.envs.maze import REWARD_STEP, REWARD_TARGET
-
 
 def transition_scores(next_states, predicted):
     """MSE split by agent (last node) and static objects, and how often rounding is exact.
@@ -28,10 +26,19 @@ def transition_scores(next_states, predicted):
     }
 
 
-def reward_scores(rewards, predicted):
-    """MSE (Eq 4.2) and the share of rewards nearer the true one of {0, -1} (Eq 5.1)."""
+def reward_scores(rewards, predicted, threshold):
+    """MSE (Eq 4.2) and how often a prediction falls on the true side of `threshold`.
+
+    Args:
+      rewards: true rewards `[M]`; predicted: `[M]`.
+      threshold: the environment's `terminal_threshold`: rewards above it are terminal
+        (Environment 1: the midpoint of Eq 5.1's 0 and -1).
+
+    Returns:
+      `mse`, `exact_rate` (predicted and true reward on the same side of `threshold`)
+      and `target_exact_rate` (the same over the terminal rewards alone; None if none).
+    """
     predicted = np.asarray(predicted, np.float64)
-    threshold = (REWARD_TARGET + REWARD_STEP) / 2.0
     return {
         "mse": float(np.mean(np.square(predicted - rewards))),
         "exact_rate": float(np.mean((predicted > threshold) == (rewards > threshold))),

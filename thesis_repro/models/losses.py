@@ -1,5 +1,4 @@
-"""Losses of Eq 4.1 and 4.2, and their numpy references for tests and metrics."""
-import numpy as np
+"""Losses of Eq 4.1 and 4.2."""
 import tensorflow as tf
 
 
@@ -12,7 +11,3 @@ def reward_loss(predicted_rewards, rewards):
     """Eq 4.2: MSE between `R(s_t, a_t)` and `r_{t+1}`."""
     return tf.reduce_mean(tf.square(predicted_rewards - rewards))
 
-
-def mse(predicted, target):
-    """The numpy form of both losses."""
-    return float(np.mean(np.square(np.asarray(predicted, np.float64) - target)))

@@ -11,19 +11,13 @@ import numpy as np
 import tensorflow as tf
 
 from thesis_repro.models import make_models
+from thesis_repro.models.checkpoints import CHECKPOINT_NAME, restore_checked
 from thesis_repro.models.losses import reward_loss, transition_loss
+from thesis_repro.progress import time_left
+from thesis_repro.summaries import ScalarWriter
+from thesis_repro.sessions import session_config
 
 PARTS = ("transition", "reward")
-CHECKPOINT_NAME = "model.ckpt"
-
-
-def session_config():
-    """Fixed thread counts keep CPU results repeatable from run to run.
-
-    One thread per op and two ops at a time was the fastest setting measured for these
-    small matrices on the two-core machine (benchmarks/README.md).
-    """
-    return tf.ConfigProto(intra_op_parallelism_threads=1, inter_op_parallelism_threads=2)
 
 
 class EnvironmentModel(object):
@@ -32,16 +26,16 @@ class EnvironmentModel(object):
     Args:
       kind: `'gnn'` or `'nn'`.
       n_objects: nodes per state (N).
+      node_dim: features per node (D; the last axis of the environment's observation).
+      num_actions: size of the one-hot action (the environment's action space).
       hidden_size: H of Fig 4.2 / 4.3.
       learning_rates: `{'transition': lr, 'reward': lr}` (Table 5.2).
       seed: graph-level TF seed (initial weights).
-      node_dim: features per node (2 for positions).
-      num_actions: size of the one-hot action.
       action_nodes: where the GNN puts the action (`models.actions.ACTION_NODES`).
     """
 
-    def __init__(self, kind, n_objects, hidden_size, learning_rates, seed, node_dim=2,
-                 num_actions=4, action_nodes="agent"):
+    def __init__(self, kind, n_objects, node_dim, num_actions, hidden_size, learning_rates,
+                 seed, action_nodes="agent"):
         self.kind, self.n_objects, self.node_dim = kind, n_objects, node_dim
         self.graph = tf.Graph()
         with self.graph.as_default():
@@ -67,7 +61,8 @@ class EnvironmentModel(object):
                 for part in PARTS}
             self.model_variables = (self.transition.get_all_variables()
                                     + self.reward.get_all_variables())
-            self.saver = tf.train.Saver(self.model_variables, max_to_keep=1)
+            self.saver = tf.train.Saver(self.model_variables, max_to_keep=1,
+                                        save_relative_paths=True)
             self.session = tf.Session(graph=self.graph, config=session_config())
             self.session.run(tf.global_variables_initializer())
 
@@ -100,37 +95,42 @@ class EnvironmentModel(object):
         return self.session.run([self.predicted_next_states, self.predicted_rewards],
                                 {self.states: states, self.actions: actions})
 
-    def fit(self, train, test, epochs, batch_size, rng, log=None, label=""):
-        """Train for `epochs`; returns the per-epoch curves and seconds per epoch."""
+    def fit(self, train, test, epochs, batch_size, rng, log=None, label="", summary_dir=None):
+        """Train for `epochs`; returns the per-epoch curves and seconds per epoch.
+
+        With `summary_dir`, the curves are also written there as TensorBoard scalars.
+        """
         history = {"train_loss_" + p: [] for p in PARTS}
         history.update({"test_error_" + p: [] for p in PARTS})
         history["seconds"] = []
         log_every = max(1, epochs // 10)
         started = time.time()
-        for epoch in range(1, epochs + 1):
-            tick = time.time()
-            train_losses = self.train_epoch(train, batch_size, rng)
-            history["seconds"].append(time.time() - tick)
-            test_errors = self.evaluate(test)
-            for part in PARTS:
-                history["train_loss_" + part].append(train_losses[part])
-                history["test_error_" + part].append(test_errors[part])
-            if log is not None and (epoch % log_every == 0 or epoch == epochs):
-                log("%s epoch %d/%d  train T %.4g R %.4g  test T %.3g R %.3g  %.0fs"
-                    % (label, epoch, epochs, train_losses["transition"], train_losses["reward"],
-                       test_errors["transition"], test_errors["reward"], time.time() - started))
+        with ScalarWriter(summary_dir) as scalars:
+            for epoch in range(1, epochs + 1):
+                tick = time.time()
+                train_losses = self.train_epoch(train, batch_size, rng)
+                history["seconds"].append(time.time() - tick)
+                test_errors = self.evaluate(test)
+                for part in PARTS:
+                    history["train_loss_" + part].append(train_losses[part])
+                    history["test_error_" + part].append(test_errors[part])
+                scalars.write(epoch, {key: values[-1] for key, values in history.items()})
+                if log is not None and (epoch % log_every == 0 or epoch == epochs):
+                    log("%s epoch %d/%d  train T %.4g R %.4g  test T %.3g R %.3g  %s"
+                        % (label, epoch, epochs, train_losses["transition"],
+                           train_losses["reward"], test_errors["transition"],
+                           test_errors["reward"], time_left(started, epoch, epochs)))
         return history
 
     def save(self, directory):
+        """A TF1 checkpoint with its `checkpoint` state file (`tf.train.latest_checkpoint`)."""
         os.makedirs(directory, exist_ok=True)
         self.saver.save(self.session, os.path.join(directory, CHECKPOINT_NAME),
-                        write_meta_graph=False, write_state=False)
+                        write_meta_graph=False, write_state=True)
 
     def restore(self, directory):
-        path = os.path.join(directory, CHECKPOINT_NAME)
-        if not os.path.exists(path + ".index"):
-            raise FileNotFoundError("no checkpoint at %s (run experiment 5.2.1 first)" % path)
-        self.saver.restore(self.session, path)
+        """Load the model variables from `directory`; a clear error if they do not fit."""
+        restore_checked(self.saver, self.session, self.model_variables, directory)
 
     def close(self):
         self.session.close()

@@ -1,8 +1,7 @@
 """How good a trained DQN is in a maze, against the exact values (beyond the thesis)."""
 import numpy as np
 
-from thesis_repro.planning.value_iteration import (optimal_q, shortest_path_lengths,
-                                                   value_iteration)
+from thesis_repro.planning.value_iteration import optimal_q, shortest_path_lengths
 
 
 def value_map(agent, world):
@@ -33,10 +32,19 @@ def greedy_path(agent, world, cap):
     return path, bool(ended)
 
 
-def score(agent, true_world, gamma, cap):
-    """Value error, greedy-action optimality and the real greedy path, against `V*`."""
+def score(agent, true_world, v_star, gamma, cap):
+    """Value error, greedy-action optimality and the real greedy path, against `v_star`.
+
+    Args:
+      agent: a trained `DQNAgent`; true_world: a `TrueWorld` of the maze.
+      v_star: `value_iteration(maze, gamma)`, the exact values.
+      gamma: the discount of `v_star`; cap: the longest greedy path followed.
+
+    Returns:
+      `(scores, values, path)`: a dict of scores, the agent's value map `[y, x]` and its
+      greedy path in the true maze.
+    """
     maze = true_world.maze
-    v_star = value_iteration(maze, gamma)
     q_star = optimal_q(maze, v_star, gamma)
     values, q = value_map(agent, true_world)
     cells = sorted(q_star, key=lambda c: (c[1], c[0]))
@@ -51,4 +59,4 @@ def score(agent, true_world, gamma, cap):
         "path_length": len(path) - 1 if reached else None,
         "shortest_path_length": shortest,
         "optimal_path": bool(reached and len(path) - 1 == shortest),
-    }, values, v_star, path
+    }, values, path

@@ -6,11 +6,6 @@ and `vector(state)`, so the three agents of Sec 5.2.2 differ only in what they s
 import numpy as np
 
 from thesis_repro.envs.encoding import vector_state
-from thesis_repro.envs.maze import REWARD_STEP, REWARD_TARGET
-
-# A learned model has no `done`: the step ends the episode when the predicted reward is
-# nearer the terminal reward (0) than the step reward (-1) (DEVIATIONS.md, Sec 5.2.2).
-TERMINAL_THRESHOLD = (REWARD_TARGET + REWARD_STEP) / 2.0
 
 
 class World(object):
@@ -53,9 +48,12 @@ class LearnedWorld(World):
       maze: the maze whose layout gives the start states.
       model: an `EnvironmentModel` (restored from a 5.2.1 checkpoint).
       model_size: the maze size the model was trained on.
+      terminal_threshold: a learned model has no `done`: a step whose predicted reward
+        is above this ends the episode (the environment's `terminal_threshold`;
+        DEVIATIONS.md, Sec 5.2.2).
     """
 
-    def __init__(self, maze, model, model_size):
+    def __init__(self, maze, model, model_size, terminal_threshold):
         if model_size != maze.size or model.n_objects != maze.n_objects:
             raise ValueError(
                 "this model was trained on %dx%d mazes with %d objects and cannot stand in "
@@ -64,8 +62,9 @@ class LearnedWorld(World):
                            maze.n_objects))
         super(LearnedWorld, self).__init__(maze)
         self.model = model
+        self.terminal_threshold = terminal_threshold
 
     def step(self, action):
         next_states, rewards = self.model.predict(self.state[None], np.array([action]))
         self.state, reward = next_states[0], float(rewards[0])
-        return self.state, reward, reward > TERMINAL_THRESHOLD
+        return self.state, reward, reward > self.terminal_threshold

@@ -10,6 +10,7 @@ Output under `out_dir` (plain data; the figures are drawn from it by `plot`):
   checkpoints/<setting>/<kind>/        tf.train.Saver checkpoints (loaded by 5.2.2)
   predictions/<setting>_<kind>.npz     test-set predictions behind Fig 6.2, 6.7, 6.9, F.2, F.5
   curves.json                          per-epoch train loss and test error
+  tensorboard/<setting>/<kind>/        the same curves as TensorBoard scalars
   metrics.json                         scores of every model (models.evaluation)
   run.json                             config, seed, package versions, git revision, timings
   fig_*.png                            the thesis figures
@@ -21,17 +22,17 @@ from typing import Dict, Tuple
 import numpy as np
 
 from thesis_repro import configs, seeding
-from thesis_repro.envs import LAYOUTS, random_layout, step_cap
+from thesis_repro.envs import LAYOUTS, Maze, random_layout, step_cap
 from thesis_repro.envs.experience import every_transition, gather, load_buffer, save_buffer
 from thesis_repro.envs.maze import configuration_key
 from thesis_repro.experiments import common
 from thesis_repro.experiments.exp_5_2_1 import figures
-from thesis_repro.experiments.exp_5_2_1.settings import REGIMES, layout_of, setting_name
+from thesis_repro.experiments.exp_5_2_1.settings import KINDS, REGIMES, layout_of, setting_name
 from thesis_repro.models.evaluation import reward_scores, transition_scores
 from thesis_repro.models.training import EnvironmentModel
+from thesis_repro.progress import Progress
 
 EXPERIMENT_ID = "5.2.1"
-KINDS = ("gnn", "nn")
 REQUIRES = ()  # experiments whose results this one reads
 
 
@@ -55,6 +56,15 @@ def quick_config():
     return Config(experience=few, training=tiny)
 
 
+def unit_names(config):
+    """What `--only` may name: one setting (regime and Fig 5.5 maze) per unit."""
+    return [setting_name(regime, name) for regime in REGIMES for name in config.layouts]
+
+
+def check_inputs(context):
+    del context  # 5.2.1 reads nothing
+
+
 def episode_layouts(regime, layout_name, n_episodes, rng):
     """Algorithm 5's per-episode mazes: the Fig 5.5 maze itself, or random ones without it."""
     layout = LAYOUTS[layout_name]
@@ -70,44 +80,82 @@ def make_buffers(regime, layout_name, experience, seed):
     buffers = {}
     for split in ("train", "test"):
         rng = seeding.rng(seed, "experience", regime, layout_name, split)
-        buffers[split] = gather(episode_layouts(regime, layout_name, n[split], rng), rng)
+        layouts = episode_layouts(regime, layout_name, n[split], rng)
+        buffers[split] = gather(lambda episode: Maze(**layouts[episode]), len(layouts), rng)
     return buffers
+
+
+def new_model(layout, kind, training, seed):
+    """An untrained environment model for the mazes of `layout`'s size and object count."""
+    maze = Maze(**layout)
+    return EnvironmentModel(kind, n_objects=maze.n_objects,
+                            node_dim=maze.observation_space.shape[-1],
+                            num_actions=maze.action_space.n, hidden_size=training.hidden_size,
+                            learning_rates=training.learning_rates, seed=seed)
 
 
 def _score(model, buffer):
     next_states, rewards = model.predict(buffer["states"], buffer["actions"])
     return (next_states, rewards,
             {"transition": transition_scores(buffer["next_states"], next_states),
-             "reward": reward_scores(buffer["rewards"], rewards)})
+             "reward": reward_scores(buffer["rewards"], rewards, Maze.terminal_threshold)})
 
 
-def run_setting(job):
-    """Gather the data of one (regime, layout) and train, save and score both model kinds."""
-    regime, layout_name, config, seed, out_dir, started = job
-    log = common.Progress(start=started)
-    layout = LAYOUTS[layout_name]
-    size, name = layout["size"], setting_name(regime, layout_name)
-    training = config.training[size]
-    epochs = training.fixed_maze_epochs if regime == "fixed" else training.random_maze_epochs
-    buffers = make_buffers(regime, layout_name, config.experience[size], seed)
+@dataclasses.dataclass(frozen=True)
+class SettingJob:
+    """One unit of 5.2.1: the data of one (regime, Fig 5.5 maze), both models trained on it."""
+    regime: str
+    layout_name: str
+    config: Config
+    seed: int
+    out_dir: str
+    started: float  # the run's start, for progress lines
+
+    @property
+    def name(self):
+        return setting_name(self.regime, self.layout_name)
+
+    @property
+    def epochs(self):
+        training = self.config.training[LAYOUTS[self.layout_name]["size"]]
+        return training.fixed_maze_epochs if self.regime == "fixed" else \
+            training.random_maze_epochs
+
+    @property
+    def cost(self):
+        """Epochs x episodes x cells: roughly proportional to the unit's time."""
+        size = LAYOUTS[self.layout_name]["size"]
+        return self.epochs * self.config.experience[size].train_episodes * size * size
+
+    def __call__(self):
+        return train_setting(self)
+
+
+def train_setting(job):
+    """Gather the data of one setting and train, save and score both model kinds."""
+    log = Progress(start=job.started)
+    layout = LAYOUTS[job.layout_name]
+    training = job.config.training[layout["size"]]
+    buffers = make_buffers(job.regime, job.layout_name, job.config.experience[layout["size"]],
+                           job.seed)
     for split, buffer in buffers.items():
-        save_buffer(os.path.join(out_dir, "data", "%s_%s.npz" % (name, split)), buffer)
-    maze_buffer = every_transition(layout)
+        save_buffer(os.path.join(job.out_dir, "data", "%s_%s.npz" % (job.name, split)), buffer)
+    maze_buffer = every_transition(Maze(**layout))
     result = {"curves": {}, "metrics": {}, "samples": {s: len(b["actions"])
                                                        for s, b in buffers.items()}}
     log("%s: %d train / %d test samples, %d epochs" % (
-        name, result["samples"]["train"], result["samples"]["test"], epochs))
+        job.name, result["samples"]["train"], result["samples"]["test"], job.epochs))
     for kind in KINDS:
-        model = EnvironmentModel(kind, n_objects=len(layout["obstacles"]) + 2,
-                                 hidden_size=training.hidden_size,
-                                 learning_rates=training.learning_rates,
-                                 seed=seeding.derive_seed(seed, "init", name, kind))
-        history = model.fit(buffers["train"], buffers["test"], epochs, training.batch_size,
-                            seeding.rng(seed, "batches", name, kind), log=log,
-                            label="%s %s" % (name, kind))
-        model.save(os.path.join(out_dir, "checkpoints", name, kind))
+        model = new_model(layout=layout, kind=kind, training=training,
+                          seed=seeding.derive_seed(job.seed, "init", job.name, kind))
+        history = model.fit(buffers["train"], buffers["test"], job.epochs, training.batch_size,
+                            seeding.rng(job.seed, "batches", job.name, kind), log=log,
+                            label="%s %s" % (job.name, kind),
+                            summary_dir=os.path.join(job.out_dir, "tensorboard", job.name, kind))
+        model.save(os.path.join(job.out_dir, "checkpoints", job.name, kind))
         next_states, rewards, test_scores = _score(model, buffers["test"])
-        np.savez_compressed(os.path.join(out_dir, "predictions", "%s_%s.npz" % (name, kind)),
+        np.savez_compressed(os.path.join(job.out_dir, "predictions",
+                                         "%s_%s.npz" % (job.name, kind)),
                             next_states=next_states, rewards=rewards)
         _, _, maze_scores = _score(model, maze_buffer)
         model.close()
@@ -118,30 +166,29 @@ def run_setting(job):
                                                                           "reward")},
             "seconds_per_epoch": float(np.mean(history["seconds"])),
         }
-    return name, result
+    return result
 
 
-def run(config, seed, out_dir, log, workers=1):
-    """Run every (regime, layout) of `config` and write the results and figures to `out_dir`."""
-    for sub in ("data", "checkpoints", "predictions"):
-        os.makedirs(os.path.join(out_dir, sub), exist_ok=True)
-    jobs = [(regime, layout_name, config, seed, out_dir, log.start)
-            for regime in REGIMES for layout_name in config.layouts]
-    log("experiment 5.2.1: %d settings x %s models, %d worker(s)" % (len(jobs), KINDS, workers))
-    results = dict(common.map_jobs(run_setting, jobs, workers))
-    names = [setting_name(job[0], job[1]) for job in jobs]
-    common.write_json(os.path.join(out_dir, "curves.json"),
+def run(context):
+    """Run every setting of `context.config` (or those of `context.only`) into `out_dir`."""
+    for sub in ("data", "checkpoints", "predictions", "tensorboard"):
+        os.makedirs(os.path.join(context.out_dir, sub), exist_ok=True)
+    jobs = [SettingJob(regime=regime, layout_name=layout_name, config=context.config,
+                       seed=context.seed, out_dir=context.out_dir, started=context.log.start)
+            for regime in REGIMES for layout_name in context.config.layouts]
+    jobs = [job for job in jobs if not context.only or job.name in context.only]
+    context.log("experiment 5.2.1: %d settings x %s models, %d worker(s)"
+                % (len(jobs), KINDS, context.workers))
+    results = common.run_units(context, jobs)
+    names = [job.name for job in jobs]
+    common.write_json(os.path.join(context.out_dir, "curves.json"),
                       {n: results[n]["curves"] for n in names})
-    common.write_json(os.path.join(out_dir, "metrics.json"),
-                      {n: results[n]["metrics"] for n in names})
-    common.write_json(os.path.join(out_dir, "run.json"), common.run_record(
-        EXPERIMENT_ID, config, seed, quick=config != Config(), workers=workers,
-        step_caps={str(s): step_cap(s) for s in config.experience},
+    common.finish(
+        context, {n: results[n]["metrics"] for n in names}, plot,
+        step_caps={str(s): step_cap(s) for s in context.config.experience},
         samples={n: results[n]["samples"] for n in names},
         seconds_per_epoch={n: {k: results[n]["metrics"][k]["seconds_per_epoch"]
-                               for k in KINDS} for n in names}))
-    plot(out_dir)
-    log("experiment 5.2.1: figures drawn")
+                               for k in KINDS} for n in names})
 
 
 def plot(out_dir):
@@ -155,19 +202,22 @@ def load_model(results_dir, setting, kind):
     Args:
       results_dir: a finished 5.2.1 output folder (with run.json and checkpoints/).
       setting: e.g. `'random_3x3_2_rooms'`; kind: `'gnn'` or `'nn'`.
+
+    Raises:
+      models.checkpoints.CheckpointError: the checkpoint is missing, damaged or was made
+        for another model definition.
     """
-    record_path = os.path.join(results_dir, "run.json")
-    if not os.path.isfile(record_path):
-        raise FileNotFoundError("no finished experiment 5.2.1 in %s (run it first: "
-                                "python run_experiments.py --experiment 5.2.1)" % results_dir)
-    training = common.read_json(record_path)["config"]["training"]
+    training = common.read_json(os.path.join(results_dir, "run.json"))["config"]["training"]
     layout = layout_of(setting)
-    size = layout["size"]
-    model = EnvironmentModel(kind, n_objects=len(layout["obstacles"]) + 2,
-                             hidden_size=training[str(size)]["hidden_size"],
-                             learning_rates={"transition": 0.0, "reward": 0.0}, seed=0)
-    model.restore(os.path.join(results_dir, "checkpoints", setting, kind))
-    return model, size
+    trained = configs.ModelTrainConfig(**training[str(layout["size"])])
+    frozen = dataclasses.replace(trained, lr_transition=0.0, lr_reward=0.0)
+    model = new_model(layout=layout, kind=kind, training=frozen, seed=0)
+    try:
+        model.restore(os.path.join(results_dir, "checkpoints", setting, kind))
+    except BaseException:
+        model.close()
+        raise
+    return model, layout["size"]
 
 
 def training_configurations(results_dir, setting):

@@ -22,7 +22,8 @@ import numpy as np  # noqa: E402
 from thesis_repro.envs import ACTION_NAMES, LAYOUTS  # noqa: E402
 from thesis_repro.envs.experience import load_buffer  # noqa: E402
 from thesis_repro.experiments.common import read_json  # noqa: E402
-from thesis_repro.experiments.exp_5_2_1.settings import layout_of, setting_name  # noqa: E402
+from thesis_repro.experiments.exp_5_2_1.settings import (KINDS, layout_of,  # noqa: E402
+                                                          setting_name)
 
 KIND_LABELS = {"gnn": "GNN", "nn": "NN"}
 KIND_COLOURS = {"gnn": "tab:blue", "nn": "tab:orange"}
@@ -88,7 +89,7 @@ def draw_predictions(out_dir, regime, size, path):
     fig, axes = plt.subplots(len(names), 2, figsize=(9, 4.5 * len(names)), squeeze=False)
     for row, name in enumerate(names):
         setting = setting_name(regime, name)
-        for col, kind in enumerate(("gnn", "nn")):
+        for col, kind in enumerate(KINDS):
             ax = axes[row, col]
             _, predicted, _ = _load(out_dir, setting, kind)
             # the agent first, so that the static objects on the grid points stay visible
@@ -123,7 +124,7 @@ def draw_outliers(out_dir, path, setting="fixed_3x3_2_rooms"):
     """Fig 6.3: the test sample with the worst predicted agent position, for each model."""
     layout = layout_of(setting)
     fig, axes = plt.subplots(1, 2, figsize=(10, 5), squeeze=False)
-    for ax, kind in zip(axes[0], ("gnn", "nn")):
+    for ax, kind in zip(axes[0], KINDS):
         test, predicted, _ = _load(out_dir, setting, kind)
         worst = int(np.argmax(np.square(predicted[:, -1] - test["next_states"][:, -1]).sum(-1)))
         true, guess = test["next_states"][worst], predicted[worst]
@@ -155,7 +156,7 @@ def draw_errors(out_dir, path, settings=("random_3x3_2_rooms", "random_5x5_2_roo
     fig, axes = plt.subplots(len(settings), 2, figsize=(9, 4.5 * len(settings)), squeeze=False)
     for row, setting in enumerate(settings):
         size = layout_of(setting)["size"]
-        for col, kind in enumerate(("gnn", "nn")):
+        for col, kind in enumerate(KINDS):
             ax = axes[row, col]
             test, predicted, _ = _load(out_dir, setting, kind)
             true = test["next_states"]

@@ -1,5 +1,6 @@
 """A 5.2.1 setting is a regime and a Fig 5.5 layout, named e.g. `'random_3x3_2_rooms'`."""
 from thesis_repro.envs import LAYOUTS
+from thesis_repro.models import KINDS  # noqa: F401  (the two models each setting trains)
 
 REGIMES = ("fixed", "random")  # Sec 5.2.1: the Fig 5.5 maze itself, or random mazes
 

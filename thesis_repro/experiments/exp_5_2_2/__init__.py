@@ -9,6 +9,7 @@ the random-maze models also plan on unseen random mazes (the generalisation tabl
 Output under `out_dir`:
   maps.json        value maps, exact V*, greedy paths (in the agent's world and the real maze)
   histories.json   per-episode return, length, loss and epsilon of every DQN
+  tensorboard/     the same histories as TensorBoard scalars
   metrics.json     scores per (maze, model) and the generalisation table
   generalisation.md  the table, readable
   run.json         config, seed, package versions, git revision
@@ -22,17 +23,22 @@ import numpy as np
 
 from thesis_repro import configs, seeding
 from thesis_repro.agents import DQNAgent, train
-from thesis_repro.envs import LAYOUTS, NUM_ACTIONS, Maze, random_layout, step_cap
+from thesis_repro.envs import LAYOUTS, Maze, random_layout, step_cap
+from thesis_repro.envs.encoding import vector_state
+from thesis_repro.envs.experience import load_buffer
 from thesis_repro.envs.maze import configuration_key
 from thesis_repro.experiments import common, exp_5_2_1
+from thesis_repro.experiments.exp_5_2_1.settings import KINDS, REGIMES, setting_name
 from thesis_repro.experiments.exp_5_2_2 import figures
-from thesis_repro.planning import LearnedWorld, TrueWorld, shortest_path_lengths
+from thesis_repro.models.checkpoints import CheckpointError
+from thesis_repro.planning import LearnedWorld, TrueWorld, shortest_path_lengths, value_iteration
 from thesis_repro.planning.evaluation import greedy_path, score
+from thesis_repro.progress import Progress
+from thesis_repro.statistics import bootstrap_interval
 
 EXPERIMENT_ID = "5.2.2"
 REQUIRES = (exp_5_2_1.EXPERIMENT_ID,)  # the trained environment models
-AGENTS = ("true", "gnn", "nn")  # what the DQN steps: the maze, the GNN model, the NN model
-REGIMES = exp_5_2_1.REGIMES
+AGENTS = ("true",) + KINDS  # what the DQN steps: the maze, the GNN model, the NN model
 
 
 @dataclasses.dataclass(frozen=True)
@@ -41,7 +47,7 @@ class Config:
     layouts: Tuple[str, ...] = tuple(LAYOUTS)  # Fig 5.5
     dqn: configs.DQNConfig = configs.DQN  # Table 5.3
     unseen_layouts: int = 20  # beyond the thesis: unseen random mazes per (size, rooms)
-    layouts_per_job: int = 5  # how the generalisation work is split over workers
+    layouts_per_job: int = 5  # how the generalisation work is split into units
     bootstrap_samples: int = 10000  # percentile bootstrap over mazes
     bootstrap_seed: int = 0
 
@@ -51,59 +57,169 @@ def quick_config():
                   unseen_layouts=2, layouts_per_job=2, bootstrap_samples=200)
 
 
+def unit_names(config):
+    """What `--only` may name: a Fig 5.5 maze with its agents, or its unseen mazes."""
+    return list(config.layouts) + ["unseen_" + name for name in config.layouts]
+
+
+def _needed_layouts(context):
+    """The Fig 5.5 mazes whose 5.2.1 models the run's units load."""
+    return [name for name in context.config.layouts if not context.only
+            or {name, "unseen_" + name} & set(context.only)]
+
+
+def check_inputs(context):
+    """Before any work: every 5.2.1 checkpoint and training buffer this run will load."""
+    model_dir = context.inputs[exp_5_2_1.EXPERIMENT_ID]
+    for layout_name in _needed_layouts(context):
+        for regime in REGIMES:
+            for kind in KINDS:
+                try:
+                    model, _ = exp_5_2_1.load_model(model_dir, setting_name(regime, layout_name),
+                                                    kind)
+                except CheckpointError as error:
+                    raise common.InputError(str(error))
+                model.close()
+        path = os.path.join(model_dir, "data", setting_name("random", layout_name) + "_train.npz")
+        try:
+            load_buffer(path)
+        except (OSError, ValueError, KeyError) as error:
+            raise common.InputError("cannot read %s (%s); rerun experiment 5.2.1" % (path, error))
+
+
 def _world(maze, agent, models):
     """What the DQN steps: the maze itself, or a learned model standing in for it."""
     if agent == "true":
         return TrueWorld(maze)
     model, size = models[agent]
-    return LearnedWorld(maze, model, size)
+    return LearnedWorld(maze, model, size, terminal_threshold=maze.terminal_threshold)
 
 
-def train_and_score(maze, agent_kind, models, config, seed, names, log=None):
-    """Train one DQN in its world and score it in the true maze against V*."""
+def train_and_score(maze, v_star, agent_kind, models, config, seed, names, log=None,
+                    summary_dir=None):
+    """Train one DQN in its world and score it in the true maze against `v_star`."""
     world = _world(maze, agent_kind, models)
-    agent = DQNAgent(2 * maze.n_objects, NUM_ACTIONS, config.dqn,
+    agent = DQNAgent(state_dim=vector_state(maze.state()[None]).shape[1],
+                     num_actions=maze.action_space.n, config=config.dqn,
                      seed=seeding.derive_seed(seed, "dqn-init", *names))
     history = train(agent, world, seeding.rng(seed, "dqn", *names), log=log,
-                    label=" ".join(names))
+                    label=" ".join(names), summary_dir=summary_dir)
     cap = step_cap(maze.size)  # greedy paths stop after 2 x cells steps
-    scores, values, v_star, real_path = score(agent, TrueWorld(maze), config.dqn.gamma, cap)
+    scores, values, real_path = score(agent, TrueWorld(maze), v_star, config.dqn.gamma, cap)
     imagined_path, _ = greedy_path(agent, world, cap)
     agent.close()
-    return scores, history, {"values": values, "v_star": v_star, "real_path": real_path,
-                             "imagined_path": imagined_path, "start": list(maze.start),
-                             "target": list(maze.target)}
+    return {"scores": scores, "history": history,
+            "maps": {"values": _grid(values), "v_star": _grid(v_star), "real_path": real_path,
+                     "imagined_path": imagined_path, "start": list(maze.start),
+                     "target": list(maze.target)}}
 
 
-def _load_models(model_dir, setting):
-    return {kind: exp_5_2_1.load_model(model_dir, setting, kind) for kind in ("gnn", "nn")}
+def _grid(values):
+    return [[None if np.isnan(v) else float(v) for v in row] for row in values]
 
 
-def run_layout(job):
-    """Fig 6.4 ...: the three DQNs on one Fig 5.5 maze, with fixed- and random-maze models."""
-    layout_name, config, seed, model_dir, started = job
-    log = common.Progress(start=started)
-    maze = Maze(**LAYOUTS[layout_name])
-    out = {}
-    for regime in REGIMES:
-        setting = exp_5_2_1.setting_name(regime, layout_name)
-        models = _load_models(model_dir, setting)
-        for agent in AGENTS:
-            if agent == "true" and regime == "random":  # the maze does not change
-                out[(regime, agent)] = out[("fixed", agent)]
-                continue
-            out[(regime, agent)] = train_and_score(maze, agent, models, config, seed,
-                                                   (setting, agent), log)
-        for model, _ in models.values():
+class _Models(object):
+    """The GNN and NN models of one 5.2.1 setting, closed when the block ends."""
+
+    def __init__(self, model_dir, setting):
+        self.models = {kind: exp_5_2_1.load_model(model_dir, setting, kind) for kind in KINDS}
+
+    def __enter__(self):
+        return self.models
+
+    def __exit__(self, *exc):
+        for model, _ in self.models.values():
             model.close()
-    return "layout", layout_name, out
+
+
+@dataclasses.dataclass(frozen=True)
+class MazeJob:
+    """A unit: the three DQNs on one Fig 5.5 maze, with fixed- and random-maze models."""
+    layout_name: str
+    config: Config
+    seed: int
+    model_dir: str  # the finished 5.2.1 results
+    out_dir: str
+    started: float
+
+    @property
+    def name(self):
+        return self.layout_name
+
+    unit = name
+
+    @property
+    def cost(self):
+        return 5 * self.config.dqn.episodes  # true + 2 regimes x 2 models
+
+    def __call__(self):
+        """Fig 6.4 ...: `{regime: {agent: {scores, history, maps}}}`."""
+        log = Progress(start=self.started)
+        maze = Maze(**LAYOUTS[self.layout_name])
+        v_star = value_iteration(maze, self.config.dqn.gamma)
+        out = {}
+        for regime in REGIMES:
+            setting = setting_name(regime, self.layout_name)
+            out[regime] = {}
+            with _Models(self.model_dir, setting) as models:
+                for agent in AGENTS:
+                    if agent == "true" and regime == "random":  # the maze does not change
+                        out[regime][agent] = out["fixed"][agent]
+                        continue
+                    out[regime][agent] = train_and_score(
+                        maze, v_star, agent, models, self.config, seed=self.seed,
+                        names=(setting, agent), log=log,
+                        summary_dir=os.path.join(self.out_dir, "tensorboard", setting, agent))
+        return out
+
+
+@dataclasses.dataclass(frozen=True)
+class UnseenJob:
+    """A unit: the random-maze models and the true maze, planning on a few unseen mazes."""
+    layout_name: str
+    first: int  # index of the first of `layouts` among the pair's unseen mazes
+    layouts: Tuple[dict, ...]
+    config: Config
+    seed: int
+    model_dir: str
+    started: float
+
+    @property
+    def unit(self):
+        return "unseen_" + self.layout_name
+
+    @property
+    def name(self):
+        return "%s/%d" % (self.unit, self.first)
+
+    @property
+    def cost(self):
+        return len(AGENTS) * len(self.layouts) * self.config.dqn.episodes
+
+    def __call__(self):
+        """One row per maze: its layout and the scores of each agent."""
+        log = Progress(start=self.started)
+        rows = []
+        with _Models(self.model_dir, setting_name("random", self.layout_name)) as models:
+            for index, layout in enumerate(self.layouts, start=self.first):
+                maze = Maze(**layout)
+                v_star = value_iteration(maze, self.config.dqn.gamma)
+                row = {"layout": {k: layout[k] for k in ("obstacles", "start", "target")}}
+                for agent in AGENTS:
+                    row[agent] = train_and_score(
+                        maze, v_star, agent, models, self.config, seed=self.seed,
+                        names=("unseen", self.layout_name, str(index), agent))["scores"]
+                rows.append(row)
+                log("unseen %s maze %d: reached true %s gnn %s nn %s" % (
+                    self.layout_name, index, row["true"]["reaches_target"],
+                    row["gnn"]["reaches_target"], row["nn"]["reaches_target"]))
+        return rows
 
 
 def unseen_layouts(model_dir, layout_name, count, seed):
     """`count` solvable random mazes of the pair whose configuration no training episode had."""
     layout = LAYOUTS[layout_name]
-    seen = exp_5_2_1.training_configurations(
-        model_dir, exp_5_2_1.setting_name("random", layout_name))
+    seen = exp_5_2_1.training_configurations(model_dir, setting_name("random", layout_name))
     rng = seeding.rng(seed, "unseen", layout_name)
     chosen, keys = [], set()
     for _ in range(100000):
@@ -120,37 +236,6 @@ def unseen_layouts(model_dir, layout_name, count, seed):
     raise RuntimeError("found only %d unseen solvable %s mazes" % (len(chosen), layout_name))
 
 
-def run_unseen(job):
-    """The random-maze models and the true maze, planning on a few unseen mazes."""
-    layout_name, first, layouts, config, seed, model_dir, started = job
-    log = common.Progress(start=started)
-    setting = exp_5_2_1.setting_name("random", layout_name)
-    models = _load_models(model_dir, setting)
-    rows = []
-    for index, layout in enumerate(layouts, start=first):
-        maze = Maze(**layout)
-        row = {"layout": {k: layout[k] for k in ("obstacles", "start", "target")}}
-        for agent in AGENTS:
-            row[agent] = train_and_score(maze, agent, models, config, seed,
-                                         ("unseen", layout_name, str(index), agent))[0]
-        rows.append(row)
-        log("unseen %s maze %d: reached true %s gnn %s nn %s" % (
-            layout_name, index, row["true"]["reaches_target"], row["gnn"]["reaches_target"],
-            row["nn"]["reaches_target"]))
-    for model, _ in models.values():
-        model.close()
-    return "unseen", layout_name, rows
-
-
-def bootstrap_interval(values, samples, seed):
-    """Mean and a 95% percentile bootstrap interval over mazes (fixed bootstrap seed)."""
-    values = np.asarray(values, np.float64)
-    rng = np.random.RandomState(seed)
-    means = values[rng.randint(len(values), size=(samples, len(values)))].mean(axis=1)
-    return {"mean": float(values.mean()), "ci95": [float(np.percentile(means, 2.5)),
-                                                   float(np.percentile(means, 97.5))]}
-
-
 def summarise(rows, config):
     table = {}
     for agent in AGENTS:
@@ -164,55 +249,46 @@ def summarise(rows, config):
     return table
 
 
-def run(config, seed, out_dir, log, workers=1):
-    model_dir = os.path.join(os.path.dirname(os.path.abspath(out_dir)), exp_5_2_1.EXPERIMENT_ID)
-    if not os.path.isfile(os.path.join(model_dir, "run.json")):
-        raise FileNotFoundError("experiment 5.2.2 needs the models of 5.2.1 in %s; run "
-                                "--experiment 5.2.1 first (same --out and --quick)" % model_dir)
-    unseen = {name: unseen_layouts(model_dir, name, config.unseen_layouts, seed)
-              for name in config.layouts}
-    jobs = [(run_layout, (name, config, seed, model_dir, log.start)) for name in config.layouts]
-    for name, layouts in unseen.items():
+def make_jobs(context):
+    """The units of this run: one per Fig 5.5 maze, and the unseen mazes in chunks."""
+    config, model_dir = context.config, context.inputs[exp_5_2_1.EXPERIMENT_ID]
+    jobs = [MazeJob(layout_name=name, config=config, seed=context.seed, model_dir=model_dir,
+                    out_dir=context.out_dir, started=context.log.start)
+            for name in config.layouts]
+    for name in config.layouts:
+        if context.only and "unseen_" + name not in context.only:
+            continue  # drawing the unseen mazes reads the training data: only when needed
+        layouts = unseen_layouts(model_dir, name, config.unseen_layouts, context.seed)
         for first in range(0, len(layouts), config.layouts_per_job):
-            jobs.append((run_unseen, (name, first, layouts[first:first + config.layouts_per_job],
-                                      config, seed, model_dir, log.start)))
-    log("experiment 5.2.2: %d Fig 5.5 mazes, %d unseen mazes, %d worker(s)"
-        % (len(config.layouts), sum(map(len, unseen.values())), workers))
-    results = common.map_jobs(_call, jobs, workers)
+            jobs.append(UnseenJob(
+                layout_name=name, first=first,
+                layouts=tuple(layouts[first:first + config.layouts_per_job]), config=config,
+                seed=context.seed, model_dir=model_dir, started=context.log.start))
+    return [job for job in jobs if not context.only or job.unit in context.only]
+
+
+def run(context):
+    jobs = make_jobs(context)
+    context.log("experiment 5.2.2: %d units (Fig 5.5 mazes and chunks of unseen mazes), %d "
+                "worker(s)" % (len(jobs), context.workers))
+    results = common.run_units(context, jobs)
     maps, histories, metrics, rows = {}, {}, {}, {}
-    for tag, layout_name, out in results:
-        if tag == "layout":
-            for (regime, agent), (scores, history, maze_maps) in out.items():
-                key = exp_5_2_1.setting_name(regime, layout_name)
-                metrics.setdefault(key, {})[agent] = scores
-                histories.setdefault(key, {})[agent] = history
-                maps.setdefault(key, {})[agent] = _jsonable_maps(maze_maps)
-        else:  # jobs come back in order, so the mazes keep their indices
-            rows.setdefault(layout_name, []).extend(out)
-    metrics["generalisation"] = {name: {"summary": summarise(rows[name], config),
-                                        "mazes": rows[name]} for name in config.layouts}
-    common.write_json(os.path.join(out_dir, "maps.json"), maps)
-    common.write_json(os.path.join(out_dir, "histories.json"), histories)
-    common.write_json(os.path.join(out_dir, "metrics.json"), metrics)
-    common.write_json(os.path.join(out_dir, "run.json"), common.run_record(
-        EXPERIMENT_ID, config, seed, quick=config != Config(), workers=workers,
-        env_models=os.path.relpath(model_dir, os.path.dirname(os.path.abspath(out_dir))),
-        env_models_git_revision=common.read_json(
-            os.path.join(model_dir, "run.json"))["git_revision"]))
-    plot(out_dir)
-    log("experiment 5.2.2: figures drawn")
-
-
-def _call(job):
-    function, arguments = job
-    return function(arguments)
-
-
-def _jsonable_maps(maze_maps):
-    def grid(values):
-        return [[None if np.isnan(v) else float(v) for v in row] for row in values]
-    return {"values": grid(maze_maps["values"]), "v_star": grid(maze_maps["v_star"]),
-            **{k: maze_maps[k] for k in ("real_path", "imagined_path", "start", "target")}}
+    for job in jobs:
+        if isinstance(job, MazeJob):
+            for regime, agents in results[job.name].items():
+                key = setting_name(regime, job.layout_name)
+                for agent, outcome in agents.items():
+                    metrics.setdefault(key, {})[agent] = outcome["scores"]
+                    histories.setdefault(key, {})[agent] = outcome["history"]
+                    maps.setdefault(key, {})[agent] = outcome["maps"]
+        else:  # chunks in order, so the mazes keep their indices
+            rows.setdefault(job.layout_name, []).extend(results[job.name])
+    metrics["generalisation"] = {name: {"summary": summarise(rows[name], context.config),
+                                        "mazes": rows[name]}
+                                 for name in context.config.layouts if name in rows}
+    common.write_json(os.path.join(context.out_dir, "maps.json"), maps)
+    common.write_json(os.path.join(context.out_dir, "histories.json"), histories)
+    common.finish(context, metrics, plot)
 
 
 def plot(out_dir):

@@ -16,8 +16,11 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from thesis_repro.experiments.common import read_json  # noqa: E402
+from thesis_repro.experiments.exp_5_2_1.settings import KINDS  # noqa: E402
 
-FIGURES = {  # figure -> setting (regime_layout); Fig 6.13 is the 5x5 2-room maze (SPEC 3)
+# figure -> setting (regime_layout). Fig 6.13 is the 5x5 2-room maze by its place in Sec 6.3,
+# though its caption says "3x3 empty" (DEVIATIONS.md).
+FIGURES = {
     "fig_6_4": "fixed_3x3_no_rooms", "fig_6_5": "fixed_3x3_2_rooms",
     "fig_F_3": "fixed_5x5_no_rooms", "fig_F_4": "fixed_5x5_2_rooms",
     "fig_6_10": "random_3x3_no_rooms", "fig_6_11": "random_3x3_2_rooms",
@@ -33,7 +36,7 @@ def _grid(values):
 
 def draw_setting(maps, metrics, setting, path):
     entries = maps[setting]
-    grids = {agent: _grid(entries[agent]["values"]) for agent in ("true", "gnn", "nn")}
+    grids = {agent: _grid(entries[agent]["values"]) for agent in ("true",) + KINDS}
     grids["v_star"] = _grid(entries["true"]["v_star"])
     start, target = entries["true"]["start"], entries["true"]["target"]
     finite = np.concatenate([g[np.isfinite(g)] for g in grids.values()])
