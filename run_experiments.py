@@ -41,7 +41,8 @@ def parse_args(argv):
                              "(5.2.2 reads <inputs>/5.2.1; default: --out)")
     parser.add_argument("--only", default=None,
                         help="comma-separated units of one experiment to run (a 5.2.1 setting "
-                             "such as fixed_3x3_2_rooms, a 5.2.2 maze such as 3x3_2_rooms); "
+                             "such as fixed_3x3_2_rooms, a 5.2.2 maze such as 3x3_2_rooms, a "
+                             "5.2.3 model such as seed_1/gnn); "
                              "writes metrics, no figures; default --out is <results>/%s"
                              % ONLY_OUT)
     parser.add_argument("--overwrite", action="store_true",
@@ -76,7 +77,7 @@ def output_root(args):
     return results_root(args)
 
 
-def chosen_units(args, ids, module):
+def chosen_units(args, ids, module, seed):
     """The `--only` units, checked against what the experiment accepts."""
     if args.only is None:
         return ()
@@ -84,7 +85,7 @@ def chosen_units(args, ids, module):
     if len(ids) != 1:
         raise UsageError("--only needs a single experiment id, got %s" % ", ".join(ids))
     config = module.quick_config() if args.quick else module.Config()
-    accepted = module.unit_names(config)
+    accepted = module.unit_names(config, seed)
     units = tuple(u.strip() for u in args.only.split(",") if u.strip())
     unknown = [u for u in units if u not in accepted]
     if unknown or not units:
@@ -104,7 +105,7 @@ def plan(args):
     modules = {i: load(i) for i in ids}
     root = output_root(args)
     seed = configs.THESIS_SEED if args.seed is None else args.seed
-    only = chosen_units(args, ids, modules[ids[0]])
+    only = chosen_units(args, ids, modules[ids[0]], seed)
     targets = {i: os.path.join(root, i) for i in ids}
     contexts = []
     for position, i in enumerate(ids):

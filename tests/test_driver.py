@@ -16,7 +16,7 @@ from thesis_repro.experiments.exp_5_2_1 import figures as figures_5_2_1
 from thesis_repro.experiments.exp_5_2_2 import figures as figures_5_2_2
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-SETTINGS = exp_5_2_1.unit_names(exp_5_2_1.Config())
+SETTINGS = exp_5_2_1.unit_names(exp_5_2_1.Config(), seed=1)
 
 
 def _json(path):

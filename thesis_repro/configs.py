@@ -67,3 +67,24 @@ class DQNConfig:
 
 
 DQN = DQNConfig()
+
+
+@dataclasses.dataclass(frozen=True)
+class LatentModelConfig:
+    """The latent world model of Sec 4.3 and 5.2.3 (Fig 5.6, 5.7, Eq 4.6, 4.7, 5.3, Table 5.4)."""
+    epochs: int = 100  # Table 5.4 'Number of epochs'
+    batch_size: int = 128  # Table 5.4 'Batch size'
+    hidden_size: int = 512  # Table 5.4 'Hidden units' (transition, reward, object encoder)
+    learning_rate: float = 5e-4  # Table 5.4, transition and reward model alike
+    n_slots: int = 2  # K, Sec 5.2.3: the agent and the goal
+    slot_dim: int = 2  # D, Sec 4.3: "the output dimension of the object encoder is set to 2"
+    extractor_channels: int = 32  # Fig 5.6 (C-SWM's EncoderCNNSmall: 512 // 16)
+    margin: float = 1.0  # gamma of Eq 4.6 (Sec 4.3: "The gamma is set to 1")
+    # Not in the thesis (DEVIATIONS.md, Sec 4.3, 5.2.3):
+    loss: str = "thesis"  # Eq 4.6 as printed, or "cswm": C-SWM's code (models/contrastive.py)
+    sigma: float = 0.5  # C-SWM's energy scale 0.5 / sigma^2, used by loss="cswm" only
+    action_nodes: str = "all"  # the one-hot action on every slot (C-SWM's copy_action)
+    batch_norm_decay: float = 0.9  # Fig 5.6's BatchNorm, as PyTorch's momentum 0.1 (C-SWM)
+
+
+LATENT = LatentModelConfig()

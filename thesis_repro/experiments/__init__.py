@@ -2,7 +2,7 @@
 
 Each experiment module exposes `EXPERIMENT_ID`, `REQUIRES` (the ids whose finished
 results it reads), `Config` (a frozen dataclass mirroring the thesis tables),
-`quick_config()`, `unit_names(config)` (what `--only` may name), `check_inputs(context)`,
+`quick_config()`, `unit_names(config, seed)` (what `--only` may name), `check_inputs(context)`,
 `run(context)` (a `common.RunContext`) and `plot(out_dir)`.
 """
 import importlib
@@ -11,7 +11,7 @@ import importlib
 REGISTRY = {
     "5.2.1": "thesis_repro.experiments.exp_5_2_1",
     "5.2.2": "thesis_repro.experiments.exp_5_2_2",
-    "5.2.3": None,
+    "5.2.3": "thesis_repro.experiments.exp_5_2_3",
     "5.2.4": None,
     "E": None,
 }

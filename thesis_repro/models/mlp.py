@@ -14,24 +14,37 @@ def hidden_initializers(fan_in):
             "b": tf.zeros_initializer()}
 
 
-OUTPUT_INITIALIZERS = {"w": tf.zeros_initializer(), "b": tf.zeros_initializer()}  # Fig 4.2
+# The output layer's initialisation: Fig 4.2's zeros (every model of Sec 4.1), or the
+# hidden layers' truncated normal (the object encoder, whose zero output would map every
+# image to one point, where the hinge of Eq 4.6 has no gradient; DEVIATIONS.md).
+OUTPUT_INITS = ("zeros", "truncated_normal")
+
+
+def output_initializers(output_init, fan_in):
+    if output_init not in OUTPUT_INITS:
+        raise ValueError("output_init must be one of %s, got %r" % (OUTPUT_INITS, output_init))
+    if output_init == "zeros":
+        return {"w": tf.zeros_initializer(), "b": tf.zeros_initializer()}  # Fig 4.2
+    return hidden_initializers(fan_in)
 
 
 class MLP(snt.AbstractModule):
     """`(Linear(H) - ReLU) x (L-1) - Linear(H) - LayerNorm - ReLU - Linear(out)`.
 
     With `num_hidden_layers = 2` this is Fig 4.2 (f_edge, f_node, f_global); with 4 it
-    is the NN of Fig 4.3. The output layer starts at zero, so a fresh transition model
-    predicts no change.
+    is the NN of Fig 4.3. The output layer starts at zero (`output_init='zeros'`), so a
+    fresh transition model predicts no change.
     """
 
-    def __init__(self, hidden_size, num_hidden_layers, output_size, name="mlp"):
+    def __init__(self, hidden_size, num_hidden_layers, output_size, output_init="zeros",
+                 name="mlp"):
         super(MLP, self).__init__(name=name)
         if num_hidden_layers < 1:
             raise ValueError("num_hidden_layers must be at least 1, got %r" % num_hidden_layers)
         self._hidden_size = hidden_size
         self._num_hidden_layers = num_hidden_layers
         self._output_size = output_size
+        self._output_init = output_init
 
     def _build(self, inputs):
         """Args: inputs `[B, in]`. Returns: `[B, output_size]`."""
@@ -43,8 +56,8 @@ class MLP(snt.AbstractModule):
             if index == self._num_hidden_layers - 1:
                 outputs = LayerNorm(name="layer_norm")(outputs)
             outputs = tf.nn.relu(outputs)
-        return Linear(self._output_size, initializers=OUTPUT_INITIALIZERS,
-                      name="linear_out")(outputs)
+        initializers = output_initializers(self._output_init, self._hidden_size)
+        return Linear(self._output_size, initializers=initializers, name="linear_out")(outputs)
 
 
 def mlp_model_fn(hidden_size, num_hidden_layers, output_size):

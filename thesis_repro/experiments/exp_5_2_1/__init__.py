@@ -56,8 +56,9 @@ def quick_config():
     return Config(experience=few, training=tiny)
 
 
-def unit_names(config):
+def unit_names(config, seed):
     """What `--only` may name: one setting (regime and Fig 5.5 maze) per unit."""
+    del seed  # the same units for every seed
     return [setting_name(regime, name) for regime in REGIMES for name in config.layouts]
 
 

@@ -57,8 +57,9 @@ def quick_config():
                   unseen_layouts=2, layouts_per_job=2, bootstrap_samples=200)
 
 
-def unit_names(config):
+def unit_names(config, seed):
     """What `--only` may name: a Fig 5.5 maze with its agents, or its unseen mazes."""
+    del seed  # the same units for every seed
     return list(config.layouts) + ["unseen_" + name for name in config.layouts]
 
 

@@ -1,0 +1,117 @@
+"""Environment 2 of the thesis: MiniGrid's empty 5x5 room seen as pixels (Sec 5.2.3, Fig 5.8)."""
+import gym
+import numpy as np
+from gym import spaces
+from gym_minigrid.envs import EmptyEnv
+from gym_minigrid.minigrid import Wall
+from gym_minigrid.wrappers import RGBImgObsWrapper
+
+SIZE = 5  # Sec 5.2.3: a 5x5 grid (MiniGrid's EmptyEnv(size=7) with its outer walls)
+TILE = 10  # Sec 5.2.3: "tiles have a pixel size of 10"
+START, GOAL = (0, 0), (SIZE - 1, SIZE - 1)  # interior cells of Fig 5.8
+MAX_STEPS = 50  # Table 5.4 'Maximum steps per episode'
+REWARD_GOAL = 1.0  # Eq 5.2, reaching the terminal state
+MOVES = ((-1, 0), (1, 0), (0, -1), (0, 1))  # 0 left, 1 right, 2 up, 3 down, as in the maze
+AGENT_DIRECTION = 0  # the agent never turns: MiniGrid draws it facing right
+
+
+def distance_reward(cell):
+    """Eq 5.2 off the goal: `-(|x - x_goal| + |y - y_goal|) / (width + height)`."""
+    return -(abs(cell[0] - GOAL[0]) + abs(cell[1] - GOAL[1])) / float(SIZE + SIZE)
+
+
+class MiniGridMaze(gym.Env):
+    """The empty MiniGrid room, fully observed as an RGB image without its outer walls.
+
+    ## Description
+    MiniGrid's `EmptyEnv(size=7)`: a 5x5 interior, the goal on interior cell (4, 4), the
+    agent starting on (0, 0). Cells are `(x, y)` in `0..4`, x to the right, y down.
+
+    ## Action space
+    `Discrete(4)`: `0` left, `1` right, `2` up, `3` down (Sec 5.2.3: the four cardinal
+    directions without turning). The agent keeps one direction, so each cell has exactly
+    one image; a wall blocks a move.
+
+    ## Observation space
+    `uint8 (50, 50, 3)`: MiniGrid's own rendering (`RGBImgObsWrapper(tile_size=10)`, 70x70)
+    with the outer walls cropped (Fig 5.8).
+
+    ## Rewards (Eq 5.2)
+    On the cell after the move: `+1` on reaching the goal, otherwise
+    `-(|x - 4| + |y - 4|) / 10`.
+
+    ## Termination
+    `done` on reaching the goal (terminal) or after 50 steps (Table 5.4);
+    `info['truncated']` says the second. `info['agent_pos']` is the agent's cell. `step`
+    after `done` is an error until `reset`.
+    """
+
+    metadata = {"render.modes": ["rgb_array"]}
+    terminal_threshold = 0.5  # a reward above it is the goal's: Eq 5.2 gives +1 or <= 0
+
+    def __init__(self):
+        self._minigrid = RGBImgObsWrapper(EmptyEnv(size=SIZE + 2), tile_size=TILE)
+        self._minigrid.reset()
+        self._images = {}
+        self.action_space = spaces.Discrete(len(MOVES))
+        self.observation_space = spaces.Box(0, 255, (SIZE * TILE, SIZE * TILE, 3), np.uint8)
+        self.max_steps = MAX_STEPS
+        self.agent, self.steps, self.done = START, 0, False
+
+    def observation_at(self, cell):
+        """The image with the agent on `cell` (goal cell included); the episode is untouched."""
+        x, y = self._check_cell(cell)
+        if (x, y) not in self._images:
+            grid_env = self._minigrid.unwrapped
+            grid_env.agent_pos, grid_env.agent_dir = (x + 1, y + 1), AGENT_DIRECTION
+            image = self._minigrid.observation(grid_env.gen_obs())["image"]
+            self._images[(x, y)] = image[TILE:-TILE, TILE:-TILE].copy()  # drop the outer walls
+        return self._images[(x, y)].copy()
+
+    def _check_cell(self, cell):
+        try:
+            x, y = (int(v) for v in cell)
+        except (TypeError, ValueError):
+            raise ValueError("a cell is an (x, y) pair of integers in 0..%d, got %r"
+                             % (SIZE - 1, cell))
+        if (x, y) != tuple(cell) or not (0 <= x < SIZE and 0 <= y < SIZE):
+            raise ValueError("a cell is an (x, y) pair of integers in 0..%d, got %r"
+                             % (SIZE - 1, cell))
+        return x, y
+
+    def move(self, cell, action):
+        """Where `action` takes the agent from `cell`: MiniGrid's walls block it."""
+        if isinstance(action, (bool, np.bool_)) or not isinstance(action, (int, np.integer)) \
+                or not 0 <= action < len(MOVES):
+            raise ValueError("action must be an integer 0-3 (0 left, 1 right, 2 up, 3 down); "
+                             "got %r" % (action,))
+        x, y = self._check_cell(cell)
+        dx, dy = MOVES[int(action)]
+        if isinstance(self._minigrid.unwrapped.grid.get(x + dx + 1, y + dy + 1), Wall):
+            return (x, y)
+        return (x + dx, y + dy)
+
+    @staticmethod
+    def reward(cell):
+        """Eq 5.2 on the cell after the move."""
+        return REWARD_GOAL if tuple(cell) == GOAL else distance_reward(cell)
+
+    def reset(self):
+        self.agent, self.steps, self.done = START, 0, False
+        return self.observation_at(self.agent)
+
+    def step(self, action):
+        if self.done:
+            raise RuntimeError("the episode has ended (goal reached or 50 steps); call reset()")
+        self.agent = self.move(self.agent, action)
+        self.steps += 1
+        reached = self.agent == GOAL
+        truncated = not reached and self.steps >= self.max_steps
+        self.done = reached or truncated
+        return self.observation_at(self.agent), self.reward(self.agent), self.done, \
+            {"agent_pos": self.agent, "truncated": truncated}
+
+    def render(self, mode="rgb_array"):
+        if mode != "rgb_array":
+            raise ValueError("MiniGridMaze renders only in mode 'rgb_array', got %r" % (mode,))
+        return self.observation_at(self.agent)

@@ -1,0 +1,162 @@
+"""The latent world model of Sec 4.3 and 5.2.3 (Fig 4.6), trained end to end in TF1 graph mode.
+
+A `LatentWorldModel` owns a fresh `tf.Graph` with its seed and a `tf.Session`: the object
+extractor and encoder (Fig 5.6, 5.7) map an image to K slots of D numbers, and a
+transition and a reward model of one kind (GNN or object-oriented NN, Sec 4.1) act on
+them. One Adam minimises Eq 5.3 = Eq 4.7 + Eq 4.6 over every part at once.
+"""
+import os
+import time
+
+import numpy as np
+import tensorflow as tf
+
+from thesis_repro.models import make_models
+from thesis_repro.models.checkpoints import CHECKPOINT_NAME, restore_checked
+from thesis_repro.models.contrastive import contrastive_terms, permuted
+from thesis_repro.models.encoder import ObjectEncoder, ObjectExtractor
+from thesis_repro.models.losses import reward_loss
+from thesis_repro.progress import time_left
+from thesis_repro.sessions import session_config
+from thesis_repro.summaries import ScalarWriter
+
+TERMS = ("total", "positive", "hinge", "reward")  # Eq 5.3 and its parts (Fig 6.15, 6.19)
+EVAL_BATCH = 512  # images encoded at once outside training
+
+
+class LatentWorldModel(object):
+    """Encoder, transition and reward model of one kind (`'gnn'` or `'nn'`) on images.
+
+    Args:
+      kind: `'gnn'` or `'nn'`.
+      image_shape: `(H, W, 3)` of the uint8 observations.
+      num_actions: size of the one-hot action (the environment's action space).
+      tile: pixels per grid cell (the extractor's kernel and stride, Fig 5.6).
+      config: a `configs.LatentModelConfig` (Table 5.4 and the choices beside it).
+      seed: graph-level TF seed (initial weights and the negatives' permutations).
+    """
+
+    def __init__(self, kind, image_shape, num_actions, tile, config, seed):
+        self.kind, self.config = kind, config
+        self.graph = tf.Graph()
+        with self.graph.as_default():
+            tf.set_random_seed(seed)
+            self.images = tf.placeholder(tf.uint8, (None,) + tuple(image_shape), "images")
+            self.next_images = tf.placeholder(tf.uint8, (None,) + tuple(image_shape),
+                                              "next_images")
+            self.actions = tf.placeholder(tf.int32, [None], "actions")
+            self.rewards = tf.placeholder(tf.float32, [None], "rewards")
+            self.extractor = ObjectExtractor(config.n_slots, config.extractor_channels, tile,
+                                             config.batch_norm_decay)
+            self.encoder = ObjectEncoder(config.hidden_size, config.slot_dim)
+            self.transition, self.reward = make_models(kind, config.slot_dim, num_actions,
+                                                       config.hidden_size, config.action_nodes)
+            self._build_training()
+            self._build_inference(image_shape)
+            self.model_variables = [v for module in (self.extractor, self.encoder,
+                                                     self.transition, self.reward)
+                                    for v in module.get_all_variables()]  # BatchNorm's too
+            self.saver = tf.train.Saver(self.model_variables, max_to_keep=1,
+                                        save_relative_paths=True)
+            self.session = tf.Session(graph=self.graph, config=session_config())
+            self.session.run(tf.global_variables_initializer())
+
+    def _encode(self, images, is_training):
+        """Images `[B, H, W, 3]` uint8 -> masks `[B, h, w, K]` and slots `[B, K, D]`."""
+        masks = self.extractor(tf.cast(images, tf.float32) / 255.0, is_training)
+        return masks, self.encoder(masks)
+
+    def _build_training(self):
+        config = self.config
+        _, z = self._encode(self.images, True)  # two connections, as C-SWM's two calls:
+        _, z_next = self._encode(self.next_images, True)  # each with its batch's statistics
+        delta = self.transition(z, self.actions)
+        positive, hinge = contrastive_terms(z, delta, z_next, permuted(z), config.margin,
+                                            config.loss, config.sigma)  # Eq 4.6
+        reward = reward_loss(self.reward(z, self.actions), self.rewards)  # Eq 4.7
+        self.losses = {"positive": positive, "hinge": hinge, "reward": reward,
+                       "total": reward + positive + hinge}  # Eq 5.3
+        with tf.control_dependencies(tf.get_collection(tf.GraphKeys.UPDATE_OPS)):  # BatchNorm
+            self.train_op = tf.train.AdamOptimizer(config.learning_rate, name="adam").minimize(
+                self.losses["total"])
+
+    def _build_inference(self, image_shape):
+        """Evaluation mode: BatchNorm with its moving statistics, nothing updated."""
+        self.masks, self.latents = self._encode(self.images, False)
+        self.given_latents = tf.placeholder(
+            tf.float32, [None, self.config.n_slots, self.config.slot_dim], "latents")
+        self.predicted_next = self.given_latents + self.transition(self.given_latents,
+                                                                   self.actions)
+        self.predicted_rewards = self.reward(self.given_latents, self.actions)
+
+    def train_epoch(self, data, rng):
+        """One pass over `data` in a random order; returns each term's mean over batches."""
+        order = rng.permutation(len(data["actions"]))
+        sums = dict.fromkeys(TERMS, 0.0)
+        size = self.config.batch_size
+        starts = range(0, len(order), size)
+        for start in starts:
+            index = order[start:start + size]
+            losses, _ = self.session.run([self.losses, self.train_op], {
+                self.images: data["states"][index], self.next_images: data["next_states"][index],
+                self.actions: data["actions"][index], self.rewards: data["rewards"][index]})
+            for term in TERMS:
+                sums[term] += float(losses[term])
+        return {term: sums[term] / len(starts) for term in TERMS}
+
+    def fit(self, data, epochs, rng, best_dir, log=None, label="", summary_dir=None):
+        """Train for `epochs`, keeping the lowest-training-loss model in `best_dir` (Sec 6.4).
+
+        Returns the per-epoch mean of each term, seconds per epoch and the best epoch;
+        the model is left at the best epoch's weights.
+        """
+        history = {term: [] for term in TERMS}
+        history["seconds"], best = [], None
+        started = time.time()
+        with ScalarWriter(summary_dir) as scalars:
+            for epoch in range(1, epochs + 1):
+                tick = time.time()
+                losses = self.train_epoch(data, rng)
+                history["seconds"].append(time.time() - tick)
+                for term in TERMS:
+                    history[term].append(losses[term])
+                scalars.write(epoch, losses)
+                if best is None or losses["total"] < history["total"][best - 1]:
+                    best = epoch
+                    self.save(best_dir)
+                if log is not None and (epoch % max(1, epochs // 10) == 0 or epoch == epochs):
+                    log("%s epoch %d/%d  loss %.4g (positive %.3g hinge %.3g reward %.3g)  %s"
+                        % (label, epoch, epochs, losses["total"], losses["positive"],
+                           losses["hinge"], losses["reward"],
+                           time_left(started, epoch, epochs)))
+        history["best_epoch"] = best
+        self.restore(best_dir)
+        return history
+
+    def _batched(self, fetch, images):
+        return np.concatenate([self.session.run(fetch, {self.images: images[i:i + EVAL_BATCH]})
+                               for i in range(0, len(images), EVAL_BATCH)])
+
+    def encode(self, images):
+        """`[N, H, W, 3]` uint8 -> slots `[N, K, D]` (evaluation mode)."""
+        return self._batched(self.latents, images)
+
+    def object_masks(self, images):
+        """`[N, H, W, 3]` uint8 -> the extractor's masks `[N, h, w, K]` (Fig 6.17, 6.21)."""
+        return self._batched(self.masks, images)
+
+    def predict(self, latents, actions):
+        """`z_t + T(z_t, a_t)` `[N, K, D]` and `R(z_t, a_t)` `[N]` for given slots."""
+        return self.session.run([self.predicted_next, self.predicted_rewards],
+                                {self.given_latents: latents, self.actions: actions})
+
+    def save(self, directory):
+        os.makedirs(directory, exist_ok=True)
+        self.saver.save(self.session, os.path.join(directory, CHECKPOINT_NAME),
+                        write_meta_graph=False, write_state=True)
+
+    def restore(self, directory):
+        restore_checked(self.saver, self.session, self.model_variables, directory)
+
+    def close(self):
+        self.session.close()
