@@ -8,7 +8,13 @@
 `z~` is `z_t` of another sample of the batch, drawn by a random permutation (a sample
 may meet itself, as in C-SWM). Both terms are averaged over the batch.
 """
+import warnings
+
 import tensorflow as tf
+
+# The gradient of `permuted`'s gather is a sparse update of the [B, K, D] slots; TF warns
+# when it makes it dense, which for a few hundred numbers costs nothing.
+warnings.filterwarnings("ignore", message="Converting sparse IndexedSlices")
 
 LOSS_VARIANTS = ("thesis", "cswm")
 

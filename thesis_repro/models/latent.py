@@ -53,9 +53,6 @@ class LatentWorldModel(object):
                                                        config.hidden_size, config.action_nodes)
             self._build_training()
             self._build_inference(image_shape)
-            self.model_variables = [v for module in (self.extractor, self.encoder,
-                                                     self.transition, self.reward)
-                                    for v in module.get_all_variables()]  # BatchNorm's too
             self.saver = tf.train.Saver(self.model_variables, max_to_keep=1,
                                         save_relative_paths=True)
             self.session = tf.Session(graph=self.graph, config=session_config())
@@ -68,14 +65,21 @@ class LatentWorldModel(object):
 
     def _build_training(self):
         config = self.config
-        _, z = self._encode(self.images, True)  # two connections, as C-SWM's two calls:
-        _, z_next = self._encode(self.next_images, True)  # each with its batch's statistics
+        # Two connections, as C-SWM's two calls, each normalised with its own batch's
+        # statistics; the moving statistics are updated for z_t first, then for z_{t+1}
+        # (two unordered updates of one variable would make runs differ).
+        _, z = self._encode(self.images, True)
+        with tf.control_dependencies(tf.get_collection(tf.GraphKeys.UPDATE_OPS)):
+            _, z_next = self._encode(self.next_images, True)
         delta = self.transition(z, self.actions)
         positive, hinge = contrastive_terms(z, delta, z_next, permuted(z), config.margin,
                                             config.loss, config.sigma)  # Eq 4.6
         reward = reward_loss(self.reward(z, self.actions), self.rewards)  # Eq 4.7
         self.losses = {"positive": positive, "hinge": hinge, "reward": reward,
                        "total": reward + positive + hinge}  # Eq 5.3
+        # Every variable so far is the model's (BatchNorm's moving statistics included);
+        # Adam's come next.
+        self.model_variables = tf.global_variables()
         with tf.control_dependencies(tf.get_collection(tf.GraphKeys.UPDATE_OPS)):  # BatchNorm
             self.train_op = tf.train.AdamOptimizer(config.learning_rate, name="adam").minimize(
                 self.losses["total"])
