@@ -158,7 +158,9 @@ def redraw(module, context):
 
 def execute(args, contexts):
     from thesis_repro.experiments import common
-    common.git_revision()  # the revision of the code this run loaded
+    from thesis_repro.models import numerics
+    common.git_revision()  # the revision of the code this run loaded,
+    numerics.fingerprint()  # and how this machine rounds, both asked once before any work
     for module, context in contexts:
         if args.plot_only:
             redraw(module, context)

@@ -29,6 +29,15 @@ def quick_5_2_2(quick_5_2_1):
     return root / "5.2.2"
 
 
+@pytest.fixture(scope="session")
+def quick_5_2_3(quick_5_2_1):
+    """A quick 5.2.3 run beside the others (it reads nothing)."""
+    import run_experiments
+    root = quick_5_2_1.parent
+    assert run_experiments.main(["--experiment", "5.2.3", "--quick", "--out", str(root)]) == 0
+    return root / "5.2.3"
+
+
 @pytest.fixture
 def copy_results(tmp_path):
     """`copy_results(folder)`: a private copy of a results folder, under `tmp_path/copy/`."""

@@ -14,6 +14,7 @@ import run_experiments
 from thesis_repro.experiments import IMPLEMENTED, REGISTRY, common, exp_5_2_1, select
 from thesis_repro.experiments.exp_5_2_1 import figures as figures_5_2_1
 from thesis_repro.experiments.exp_5_2_2 import figures as figures_5_2_2
+from thesis_repro.experiments.exp_5_2_3 import figures as figures_5_2_3
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 SETTINGS = exp_5_2_1.unit_names(exp_5_2_1.Config(), seed=1)
@@ -96,29 +97,32 @@ def _inked_share(path):
 
 # figure -> axes it must have: a row per maze of that size (2) x 2 panels, Fig 6.3 one
 # panel per model, Fig F.5 the two random 2-room settings x 2 models; each 5.2.2 figure
-# four value maps, each with its colour bar.
+# four value maps, each with its colour bar; 5.2.3: an image and the latent state, one
+# curve panel, a scatter per slot with its colour bar, the image and a mask per slot
+# with its colour bar, one PCA scatter with its colour bar.
 AXES = dict({name: 4 for name in figures_5_2_1.FIGURES}, fig_6_3=2,
-            **{name: 8 for name in figures_5_2_2.FIGURES})
+            **{name: 8 for name in figures_5_2_2.FIGURES},
+            fig_6_14=2, fig_6_18=2, fig_6_15=1, fig_6_19=1, fig_6_16=4, fig_6_20=4,
+            fig_6_17=5, fig_6_21=5, fig_6_22=2)
+FIGURE_MODULES = {"5.2.1": figures_5_2_1, "5.2.2": figures_5_2_2, "5.2.3": figures_5_2_3}
 
 
-@pytest.mark.parametrize("experiment", ["5.2.1", "5.2.2"])
-def test_figures_draw_their_data(experiment, quick_5_2_2, copy_results, monkeypatch):
-    module = {"5.2.1": exp_5_2_1, "5.2.2": __import__(
-        "thesis_repro.experiments.exp_5_2_2", fromlist=["plot"])}[experiment]
-    names = (figures_5_2_1 if experiment == "5.2.1" else figures_5_2_2).FIGURES
+@pytest.mark.parametrize("experiment", sorted(FIGURE_MODULES))
+def test_figures_draw_their_data(experiment, quick_5_2_2, quick_5_2_3, copy_results,
+                                 monkeypatch):
+    names = FIGURE_MODULES[experiment].FIGURES
     folder = copy_results(quick_5_2_2.parent / experiment)
     drawn = _Drawn(monkeypatch)
-    module.plot(str(folder))
+    FIGURE_MODULES[experiment].draw_all(str(folder))
     assert sorted(drawn.figures) == sorted(names)
     for name, artists in drawn.figures.items():
         assert len(artists) == AXES[name], name
-        panels = artists if experiment == "5.2.1" else artists[0::2]  # 5.2.2: map, colour bar
-        assert all(count > 0 for count in panels), (name, artists)  # no empty panel
+        assert all(count > 0 for count in artists), (name, artists)  # no empty panel
         assert _inked_share(folder / (name + ".png")) > 0.03, name  # not a blank canvas
 
 
-def test_plot_only_redraws_every_figure_byte_for_byte(quick_5_2_2, copy_results):
-    for experiment in ("5.2.1", "5.2.2"):
+def test_plot_only_redraws_every_figure_byte_for_byte(quick_5_2_2, quick_5_2_3, copy_results):
+    for experiment in ("5.2.1", "5.2.2", "5.2.3"):
         copy = copy_results(quick_5_2_2.parent / experiment)
         for png in copy.glob("*.png"):
             png.unlink()
@@ -176,7 +180,7 @@ def test_asking_the_driver_loads_no_experiment():
             "from thesis_repro.experiments import select\n"
             "select('all')\n"
             "try:\n"
-            "    run_experiments.main(['--experiment', '5.2.3'])\n"
+            "    run_experiments.main(['--experiment', '6.1'])\n"
             "except SystemExit:\n"
             "    pass\n"
             "print(sorted(m for m in sys.modules if m.startswith(('tensorflow', 'gym', "
@@ -184,7 +188,7 @@ def test_asking_the_driver_loads_no_experiment():
     result = subprocess.run([sys.executable, "-c", code], cwd=ROOT, stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, universal_newlines=True, check=True)
     assert result.stdout.strip() == "[]"
-    assert "not implemented yet" in result.stderr
+    assert "unknown experiment '6.1'" in result.stderr
 
 
 @pytest.mark.parametrize("make_out, message", [

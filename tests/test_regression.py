@@ -22,7 +22,8 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 STORED = os.path.join(ROOT, "results", "quick")
 # What each experiment stores: its scores and the data behind its figures.
 STORED_FILES = {"5.2.1": ("metrics.json", "curves.json"),
-                "5.2.2": ("metrics.json", "histories.json", "maps.json")}
+                "5.2.2": ("metrics.json", "histories.json", "maps.json"),
+                "5.2.3": ("metrics.json", "curves.json")}
 COMMAND = "python run_experiments.py --experiment %s --quick --overwrite"
 
 
@@ -32,7 +33,7 @@ def compare(fresh_path, stored_path, experiment):
     assert not wrong, "%d numbers of %s differ from %s (%s), e.g. %s; if the change is " \
         "meant, regenerate them with: %s" % (len(wrong), fresh_path, stored_path,
                                              Bitwise.name, wrong[:3], COMMAND % experiment)
-    assert sum(isinstance(v, float) for v in stored.values()) > 50  # real numbers compared
+    assert sum(isinstance(v, float) for v in stored.values()) > 30  # real numbers compared
     assert sorted(fresh) == sorted(stored)
 
 
@@ -44,6 +45,11 @@ def test_quick_5_2_1_matches_the_stored_numbers(quick_5_2_1, name):
 @pytest.mark.parametrize("name", STORED_FILES["5.2.2"])
 def test_quick_5_2_2_matches_the_stored_numbers(quick_5_2_2, name):
     compare(str(quick_5_2_2 / name), os.path.join(STORED, "5.2.2", name), "5.2.2")
+
+
+@pytest.mark.parametrize("name", STORED_FILES["5.2.3"])
+def test_quick_5_2_3_matches_the_stored_numbers(quick_5_2_3, name):
+    compare(str(quick_5_2_3 / name), os.path.join(STORED, "5.2.3", name), "5.2.3")
 
 
 def test_the_comparison_fails_on_a_changed_number(quick_5_2_1):

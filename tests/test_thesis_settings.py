@@ -1,7 +1,7 @@
 """Tier 2: the cheapest units of each stored experiment, rerun at thesis settings with the
 stored seed, against the committed `results/<id>/` (not the quick numbers).
 
-Units, about two minutes in all:
+Units, about two and a half minutes in all:
 - 5.2.1 `fixed_3x3_no_rooms` and `fixed_3x3_2_rooms`: Tables 5.1 and 5.2 as they stand (60
   episodes, 100 epochs, H = 128), GNN and NN. They cover the data, both model kinds,
   training, checkpoints and every score 5.2.1 reports, in 45 s; the random-maze and 5x5
@@ -9,6 +9,11 @@ Units, about two minutes in all:
 - 5.2.2 `3x3_2_rooms`: the three DQNs of Table 5.3 on the Fig 5.5 two-room maze, with the
   committed fixed- and random-maze models of 5.2.1 (five DQNs, 60 s): the DQN, both
   worlds, value iteration and the scores against V*.
+- 5.2.3 `seed_1/nn`, its first 3 of 100 epochs (Table 5.4 otherwise as it stands; 10 s):
+  Environment 2's data, the object extractor and encoder, Eq 4.6 and 4.7 and their
+  training, against the per-epoch losses the stored `curves.json` holds. A whole 5.2.3
+  model takes 4-7 minutes. Three epochs, like tier 1's quick runs, stay within tier 1's
+  tolerance on any machine (measured there: 1e-8).
 
 Tolerance. On a machine whose numerics fingerprint (`models.numerics`) equals the one in
 the stored `run.json`, every stored number (metrics and the curves, histories and maps
@@ -29,13 +34,15 @@ So across machines the tier compares `metrics.json` by `CROSS_MACHINE`, which ad
 those differences and nothing a change of code would bring about: a change of model,
 data or training moves the unconverged MSEs, the shares or the value errors by far more.
 """
+import dataclasses
 import json
 import os
+import time
 
 import pytest
 
 import run_experiments
-from comparison import Bitwise, Rules, mismatches, read_leaves
+from comparison import Bitwise, Rules, leaves, mismatches, read_leaves
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 STORED = os.path.join(ROOT, "results")
@@ -151,3 +158,25 @@ def test_on_a_machine_that_rounds_alike_every_stored_file_is_compared_bitwise(
     with pytest.raises(AssertionError, match=r"curves.json: 1 numbers differ .*rel 1e-4.*\n"
                        r"\s+fixed_3x3_2_rooms/gnn/test_error_reward/50: stored"):
         check("5.2.1", fresh, stored_root=str(tmp_path))
+
+
+LATENT_EPOCHS = 3
+
+
+def test_the_first_epochs_of_a_5_2_3_model_match_the_committed_curves(tmp_path):
+    from thesis_repro.experiments import exp_5_2_3
+    config = exp_5_2_3.Config()
+    short = dataclasses.replace(config, latent=dataclasses.replace(config.latent,
+                                                                   epochs=LATENT_EPOCHS))
+    for sub in ("latents", "checkpoints", "tensorboard"):
+        (tmp_path / sub).mkdir()
+    job = exp_5_2_3.ModelJob(kind="nn", seed=1, config=short, out_dir=str(tmp_path),
+                             started=time.time())
+    fresh = {"seed_1/nn": exp_5_2_3.train_and_analyse(job)["curves"]}
+    with open(os.path.join(STORED, "5.2.3", "curves.json")) as handle:
+        stored = {"seed_1/nn": {term: values[:LATENT_EPOCHS] for term, values in
+                                json.load(handle)["seed_1/nn"].items()}}
+    wrong = mismatches(dict(leaves(fresh)), dict(leaves(stored)), Bitwise())
+    assert not wrong, "experiment 5.2.3, unit seed_1/nn, first %d epochs of curves.json " \
+        "differ from the committed results (%s): %s; regenerate them with: %s" % (
+            LATENT_EPOCHS, Bitwise.name, wrong[:5], COMMAND % "5.2.3")

@@ -143,7 +143,7 @@ def cpu():
 
 def run_record(experiment_id, config, seed, quick, **extra):
     """Config, seed, mode, package versions, git revision and machine of a run."""
-    from thesis_repro.models import numerics  # TensorFlow: not for the driver's quick answers
+    from thesis_repro.models import numerics  # TF: imported late for the driver's quick errors
     return dict(extra, experiment=experiment_id, seed=seed, quick=quick,
                 config=to_jsonable(config), packages=package_versions(),
                 git_revision=git_revision(), platform=platform.platform(), cpu=cpu(),
@@ -179,6 +179,12 @@ def finish(context, metrics, plot, **record):
     if not context.only:
         plot(context.out_dir)
         context.log("experiment %s: figures drawn" % context.experiment_id)
+
+
+def draw_figures(out_dir, figures):
+    """`draw(out_dir, path)` for each `{name: draw}`, into `out_dir/<name>.png`."""
+    for name, draw in figures.items():
+        draw(out_dir, os.path.join(out_dir, name + ".png"))
 
 
 def check_input_run(needed, folder, seed, quick):

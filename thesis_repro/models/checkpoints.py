@@ -45,3 +45,20 @@ def restore_checked(saver, session, variables, directory):
     except tf.errors.OpError as error:
         raise CheckpointError("cannot restore the checkpoint %s (damaged data: %s); rerun "
                               "the experiment that wrote it" % (path, error.__class__.__name__))
+
+
+class Checkpointed(object):
+    """`save`, `restore` and `close` for a model with `session`, `saver`, `model_variables`."""
+
+    def save(self, directory):
+        """A TF1 checkpoint with its `checkpoint` state file (`tf.train.latest_checkpoint`)."""
+        os.makedirs(directory, exist_ok=True)
+        self.saver.save(self.session, os.path.join(directory, CHECKPOINT_NAME),
+                        write_meta_graph=False, write_state=True)
+
+    def restore(self, directory):
+        """Load the model variables from `directory`; a clear error if they do not fit."""
+        restore_checked(self.saver, self.session, self.model_variables, directory)
+
+    def close(self):
+        self.session.close()

@@ -5,14 +5,13 @@ extractor and encoder (Fig 5.6, 5.7) map an image to K slots of D numbers, and a
 transition and a reward model of one kind (GNN or object-oriented NN, Sec 4.1) act on
 them. One Adam minimises Eq 5.3 = Eq 4.7 + Eq 4.6 over every part at once.
 """
-import os
 import time
 
 import numpy as np
 import tensorflow as tf
 
 from thesis_repro.models import make_models
-from thesis_repro.models.checkpoints import CHECKPOINT_NAME, restore_checked
+from thesis_repro.models.checkpoints import Checkpointed
 from thesis_repro.models.contrastive import contrastive_terms, permuted
 from thesis_repro.models.encoder import ObjectEncoder, ObjectExtractor
 from thesis_repro.models.losses import reward_loss
@@ -24,7 +23,7 @@ TERMS = ("total", "positive", "hinge", "reward")  # Eq 5.3 and its parts (Fig 6.
 EVAL_BATCH = 512  # images encoded at once outside training
 
 
-class LatentWorldModel(object):
+class LatentWorldModel(Checkpointed):
     """Encoder, transition and reward model of one kind (`'gnn'` or `'nn'`) on images.
 
     Args:
@@ -153,14 +152,3 @@ class LatentWorldModel(object):
         """`z_t + T(z_t, a_t)` `[N, K, D]` and `R(z_t, a_t)` `[N]` for given slots."""
         return self.session.run([self.predicted_next, self.predicted_rewards],
                                 {self.given_latents: latents, self.actions: actions})
-
-    def save(self, directory):
-        os.makedirs(directory, exist_ok=True)
-        self.saver.save(self.session, os.path.join(directory, CHECKPOINT_NAME),
-                        write_meta_graph=False, write_state=True)
-
-    def restore(self, directory):
-        restore_checked(self.saver, self.session, self.model_variables, directory)
-
-    def close(self):
-        self.session.close()

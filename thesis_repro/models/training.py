@@ -4,14 +4,13 @@ An `EnvironmentModel` owns a fresh `tf.Graph` with its graph-level seed, a `tf.S
 a transition model and a reward model of one kind, an Adam optimiser for each, and a
 `tf.train.Saver` over the model variables. Both parts see the same batches.
 """
-import os
 import time
 
 import numpy as np
 import tensorflow as tf
 
 from thesis_repro.models import make_models
-from thesis_repro.models.checkpoints import CHECKPOINT_NAME, restore_checked
+from thesis_repro.models.checkpoints import Checkpointed
 from thesis_repro.models.losses import reward_loss, transition_loss
 from thesis_repro.progress import time_left
 from thesis_repro.summaries import ScalarWriter
@@ -20,7 +19,7 @@ from thesis_repro.sessions import session_config
 PARTS = ("transition", "reward")
 
 
-class EnvironmentModel(object):
+class EnvironmentModel(Checkpointed):
     """Transition and reward model of one kind (`'gnn'` or `'nn'`) with training and I/O.
 
     Args:
@@ -121,16 +120,3 @@ class EnvironmentModel(object):
                            train_losses["reward"], test_errors["transition"],
                            test_errors["reward"], time_left(started, epoch, epochs)))
         return history
-
-    def save(self, directory):
-        """A TF1 checkpoint with its `checkpoint` state file (`tf.train.latest_checkpoint`)."""
-        os.makedirs(directory, exist_ok=True)
-        self.saver.save(self.session, os.path.join(directory, CHECKPOINT_NAME),
-                        write_meta_graph=False, write_state=True)
-
-    def restore(self, directory):
-        """Load the model variables from `directory`; a clear error if they do not fit."""
-        restore_checked(self.saver, self.session, self.model_variables, directory)
-
-    def close(self):
-        self.session.close()

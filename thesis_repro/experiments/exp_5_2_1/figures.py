@@ -21,7 +21,7 @@ import numpy as np  # noqa: E402
 
 from thesis_repro.envs import ACTION_NAMES, LAYOUTS  # noqa: E402
 from thesis_repro.envs.experience import load_buffer  # noqa: E402
-from thesis_repro.experiments.common import read_json  # noqa: E402
+from thesis_repro.experiments.common import draw_figures, read_json  # noqa: E402
 from thesis_repro.experiments.exp_5_2_1.settings import (KINDS, layout_of,  # noqa: E402
                                                           setting_name)
 
@@ -193,8 +193,7 @@ FIGURES = {
 
 
 def draw_all(out_dir):
-    for name, draw in FIGURES.items():
-        draw(out_dir, os.path.join(out_dir, name + ".png"))
+    draw_figures(out_dir, FIGURES)
     write_summary(out_dir)
 
 

@@ -16,7 +16,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from thesis_repro.experiments.common import read_json  # noqa: E402
+from thesis_repro.experiments.common import draw_figures, read_json  # noqa: E402
 
 KIND_LABELS = {"gnn": "GNN", "nn": "object-oriented NN"}
 TERM_STYLES = {"total": ("black", "total (Eq 5.3)"), "positive": ("tab:blue", "positive"),
@@ -165,8 +165,7 @@ FIGURES = {
 
 
 def draw_all(out_dir):
-    for name, draw in FIGURES.items():
-        draw(out_dir, os.path.join(out_dir, name + ".png"))
+    draw_figures(out_dir, FIGURES)
     write_summary(out_dir)
 
 
