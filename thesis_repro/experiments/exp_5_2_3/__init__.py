@@ -202,9 +202,13 @@ def run(context):
     metrics["over_seeds"] = {kind: over_seeds([results[j.name]["metrics"] for j in jobs
                                                if j.kind == kind], context.config)
                              for kind in KINDS if any(j.kind == kind for j in jobs)}
+    epochs = context.config.latent.epochs
     common.finish(context, metrics, plot, seeds=seeds_of(context.config, context.seed),
                   samples={job.name: results[job.name]["samples"] for job in jobs},
-                  training_minutes_this_run=seconds / 60.0)
+                  wall_minutes_this_run=seconds / 60.0,  # small when finished units resumed
+                  training_minutes_summed_over_models=sum(
+                      results[job.name]["metrics"]["seconds_per_epoch"] * epochs
+                      for job in jobs) / 60.0)
 
 
 def plot(out_dir):
