@@ -94,8 +94,26 @@ def chosen_units(args, ids, module, seed):
     return units
 
 
+def input_folders(args, module, made_now, targets, seed):
+    """Each REQUIRES id -> its results folder: made earlier in this run, or finished before
+    (then checked now for presence, seed and mode)."""
+    from thesis_repro.experiments import common
+    inputs = {}
+    for needed in module.REQUIRES:
+        if needed in made_now:
+            inputs[needed] = targets[needed]
+            continue
+        inputs[needed] = os.path.join(args.inputs or results_root(args), needed)
+        if not args.plot_only:
+            common.check_input_run(needed, inputs[needed], seed, args.quick)
+    return inputs
+
+
 def plan(args):
-    """Everything checked before any work: ids, paths, units and the inputs' provenance."""
+    """Everything checked before any work: ids, paths, units and the inputs' provenance.
+
+    Returns `[(module, RunContext)]` in the order the experiments run.
+    """
     from thesis_repro import configs
     from thesis_repro.experiments import common, load, select
     try:
@@ -103,28 +121,21 @@ def plan(args):
     except KeyError as error:
         raise common.UsageError(error.args[0])
     modules = {i: load(i) for i in ids}
-    root = output_root(args)
     seed = configs.THESIS_SEED if args.seed is None else args.seed
     only = chosen_units(args, ids, modules[ids[0]], seed)
-    targets = {i: os.path.join(root, i) for i in ids}
+    targets = {i: os.path.join(output_root(args), i) for i in ids}
     contexts = []
     for position, i in enumerate(ids):
         module = modules[i]
         if not args.plot_only:
             common.check_target(targets[i], args.overwrite)
-        inputs = {}
-        for needed in module.REQUIRES:
-            made_now = needed in ids[:position]
-            inputs[needed] = targets[needed] if made_now else os.path.join(
-                args.inputs or results_root(args), needed)
-            if not made_now and not args.plot_only:
-                common.check_input_run(needed, inputs[needed], seed, args.quick)
+        inputs = input_folders(args, module, ids[:position], targets, seed)
         context = common.RunContext(
             experiment_id=i, config=module.quick_config() if args.quick else module.Config(),
             seed=seed, quick=args.quick, out_dir=targets[i], inputs=inputs, only=only,
             workers=args.workers)
-        if not args.plot_only and not any(n in ids[:position] for n in module.REQUIRES):
-            module.check_inputs(context)
+        if not args.plot_only and not set(module.REQUIRES) & set(ids[:position]):
+            module.check_inputs(context)  # its inputs exist already: check every file now
         contexts.append((module, context))
     return contexts
 
