@@ -10,7 +10,7 @@ Output under `out_dir` (plain data; the figures are drawn from it by `plot`):
   curves.json                    per seed and model, the per-epoch mean of Eq 5.3 and its terms
   latents/seed_<s>_<kind>.npz    slots of every training next-observation (evaluation mode),
                                  its reward and true agent cell, one example image, its masks
-  checkpoints/seed_<s>/<kind>/   the best epoch's weights, for 5.2.4 (not committed: 8 MB each)
+  checkpoints/seed_<s>/<kind>/   the best epoch's weights, for 5.2.4 (not committed: 9 MB each)
   tensorboard/seed_<s>/<kind>/   the curves as TensorBoard scalars
   metrics.json                   per seed and model: ranking, grid structure, decoupling; and
                                  each number over seeds (mean, range, bootstrap interval)
