@@ -77,14 +77,13 @@ def output_root(args):
     return results_root(args)
 
 
-def chosen_units(args, ids, module, seed):
+def chosen_units(args, ids, module, config, seed):
     """The `--only` units, checked against what the experiment accepts."""
     if args.only is None:
         return ()
     from thesis_repro.experiments.common import UsageError
     if len(ids) != 1:
         raise UsageError("--only needs a single experiment id, got %s" % ", ".join(ids))
-    config = module.quick_config() if args.quick else module.Config()
     accepted = module.unit_names(config, seed)
     units = tuple(u.strip() for u in args.only.split(",") if u.strip())
     unknown = [u for u in units if u not in accepted]
@@ -121,8 +120,10 @@ def plan(args):
     except KeyError as error:
         raise common.UsageError(error.args[0])
     modules = {i: load(i) for i in ids}
+    run_configs = {i: modules[i].quick_config() if args.quick else modules[i].Config()
+                   for i in ids}
     seed = configs.THESIS_SEED if args.seed is None else args.seed
-    only = chosen_units(args, ids, modules[ids[0]], seed)
+    only = chosen_units(args, ids, modules[ids[0]], run_configs[ids[0]], seed)
     targets = {i: os.path.join(output_root(args), i) for i in ids}
     contexts = []
     for position, i in enumerate(ids):
@@ -131,7 +132,7 @@ def plan(args):
             common.check_target(targets[i], args.overwrite)
         inputs = input_folders(args, module, ids[:position], targets, seed)
         context = common.RunContext(
-            experiment_id=i, config=module.quick_config() if args.quick else module.Config(),
+            experiment_id=i, config=run_configs[i],
             seed=seed, quick=args.quick, out_dir=targets[i], inputs=inputs, only=only,
             workers=args.workers)
         if not args.plot_only and not set(module.REQUIRES) & set(ids[:position]):

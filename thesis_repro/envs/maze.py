@@ -26,6 +26,15 @@ LAYOUTS = {
 }
 
 
+def check_action(action):
+    """`action` as an int if it is one of the four moves, else a ValueError that says so."""
+    if isinstance(action, (bool, np.bool_)) or not isinstance(action, (int, np.integer)) \
+            or not 0 <= action < NUM_ACTIONS:
+        raise ValueError("action must be an integer 0-3 (0 left, 1 right, 2 up, 3 down); "
+                         "got %r" % (action,))
+    return int(action)
+
+
 def step_cap(size):
     """Episode cap of Table 5.1: 2 x number of cells (18 for 3x3, 50 for 5x5)."""
     return 2 * size * size
@@ -113,17 +122,9 @@ class Maze(gym.Env):
         agent = self.agent if agent is None else agent
         return np.array(self.obstacles + (self.target, agent), dtype=np.float32).reshape(-1, 2)
 
-    @staticmethod
-    def _check_action(action):
-        if isinstance(action, (bool, np.bool_)) or not isinstance(action, (int, np.integer)) \
-                or not 0 <= action < NUM_ACTIONS:
-            raise ValueError("action must be an integer 0-3 (0 left, 1 right, 2 up, 3 down); "
-                             "got %r" % (action,))
-        return int(action)
-
     def move(self, position, action):
         """Where `action` takes an agent standing at `position` (bumps stay put)."""
-        dx, dy = MOVES[self._check_action(action)]
+        dx, dy = MOVES[check_action(action)]
         x, y = position[0] + dx, position[1] + dy
         if not (0 <= x < self.size and 0 <= y < self.size) or (x, y) in self._blocked:
             return position

@@ -6,12 +6,13 @@ from gym_minigrid.envs import EmptyEnv
 from gym_minigrid.minigrid import Wall
 from gym_minigrid.wrappers import RGBImgObsWrapper
 
+from thesis_repro.envs.maze import MOVES, check_action  # the maze's four moves, no turning
+
 SIZE = 5  # Sec 5.2.3: a 5x5 grid (MiniGrid's EmptyEnv(size=7) with its outer walls)
 TILE = 10  # Sec 5.2.3: "tiles have a pixel size of 10"
 START, GOAL = (0, 0), (SIZE - 1, SIZE - 1)  # interior cells of Fig 5.8
 MAX_STEPS = 50  # Table 5.4 'Maximum steps per episode'
 REWARD_GOAL = 1.0  # Eq 5.2, reaching the terminal state
-MOVES = ((-1, 0), (1, 0), (0, -1), (0, 1))  # 0 left, 1 right, 2 up, 3 down, as in the maze
 AGENT_DIRECTION = 0  # the agent never turns: MiniGrid draws it facing right
 
 
@@ -81,12 +82,8 @@ class MiniGridMaze(gym.Env):
 
     def move(self, cell, action):
         """Where `action` takes the agent from `cell`: MiniGrid's walls block it."""
-        if isinstance(action, (bool, np.bool_)) or not isinstance(action, (int, np.integer)) \
-                or not 0 <= action < len(MOVES):
-            raise ValueError("action must be an integer 0-3 (0 left, 1 right, 2 up, 3 down); "
-                             "got %r" % (action,))
+        dx, dy = MOVES[check_action(action)]
         x, y = self._check_cell(cell)
-        dx, dy = MOVES[int(action)]
         if isinstance(self._minigrid.unwrapped.grid.get(x + dx + 1, y + dy + 1), Wall):
             return (x, y)
         return (x + dx, y + dy)

@@ -51,7 +51,7 @@ class LatentWorldModel(Checkpointed):
             self.transition, self.reward = make_models(kind, config.slot_dim, num_actions,
                                                        config.hidden_size, config.action_nodes)
             self._build_training()
-            self._build_inference(image_shape)
+            self._build_inference()
             self.saver = tf.train.Saver(self.model_variables, max_to_keep=1,
                                         save_relative_paths=True)
             self.session = tf.Session(graph=self.graph, config=session_config())
@@ -83,7 +83,7 @@ class LatentWorldModel(Checkpointed):
             self.train_op = tf.train.AdamOptimizer(config.learning_rate, name="adam").minimize(
                 self.losses["total"])
 
-    def _build_inference(self, image_shape):
+    def _build_inference(self):
         """Evaluation mode: BatchNorm with its moving statistics, nothing updated."""
         self.masks, self.latents = self._encode(self.images, False)
         self.given_latents = tf.placeholder(
