@@ -7,6 +7,7 @@
   python run_experiments.py --experiment 5.2.1 --plot-only
   python run_experiments.py --experiment 5.2.1 --only fixed_3x3_2_rooms --out /tmp/unit
   python run_experiments.py --experiment 5.2 --seeds 1-5 --workers 2   # results/seeds/
+  python run_experiments.py --experiment output_init --seeds 1-5 --workers 2  # the ablation
 
 An interrupted run (Ctrl-C, a kill) keeps its finished units; the same command again
 resumes at the first unfinished one (--no-resume starts over).
@@ -37,7 +38,7 @@ def parse_args(argv):
     parser.add_argument("--seed", type=int, default=None,
                         help="run seed, a non-negative integer (default 1, the thesis's seed(1))")
     parser.add_argument("--seeds", default=None,
-                        help="several run seeds, e.g. 1-5 or 1,3,5, for 5.2.1 and 5.2.2: each "
+                        help="several run seeds, e.g. 1-5 or 1,3,5, for 5.2.1, 5.2.2 and output_init: each "
                              "seed a whole run under <results>/seeds/seed_<n>/, then the "
                              "summary over the finished seeds in <results>/seeds/; an "
                              "interrupted sweep goes on at its first unfinished seed")
@@ -222,7 +223,7 @@ def sweep(args):
     ids = [i for i in chosen_ids(args) if i in seeds.SWEPT]
     if not ids:
         raise common.UsageError("--seeds runs the one-seed experiments %s (or a prefix such as "
-                                "5.2 for both); %s runs its seeds itself or has one" % (
+                                "5.2); %s runs its seeds itself or has one" % (
                                     ", ".join(seeds.SWEPT), args.experiment))
     root, log, started = results_root(args), Progress(), time.time()
     for count, seed in enumerate(args.seeds, start=1):

@@ -1,4 +1,4 @@
-"""Several seeds of 5.2.1 and 5.2.2 (`--seeds`): parsing, resuming, and the summary over seeds."""
+"""Several seeds of 5.2.1, 5.2.2 and the ablation (`--seeds`): parsing, resuming, and the summary over seeds."""
 import json
 import os
 import shutil
@@ -7,7 +7,7 @@ import pytest
 
 import run_experiments
 from conftest import SWEEP
-from thesis_repro.experiments import common, exp_5_2_1, exp_5_2_2, seeds
+from thesis_repro.experiments import common, exp_5_2_1, exp_5_2_2, exp_output_init, seeds
 
 
 def _json(path):
@@ -127,7 +127,7 @@ def test_an_interrupted_sweep_goes_on_at_its_first_unfinished_seed(
 
 def test_the_ablation_changes_the_models_and_nothing_else(quick_output_init, quick_5_2_1,
                                                           quick_5_2_2):
-    ablation = _json(quick_output_init / "metrics.json")["seed_1"]
+    ablation = _json(quick_output_init / "metrics.json")
     baseline = _json(quick_5_2_2 / "metrics.json")["generalisation"]
     assert sorted(ablation["generalisation"]) == sorted(baseline)
     for pair, table in baseline.items():  # the same unseen mazes, the same true-maze DQNs
@@ -138,6 +138,19 @@ def test_the_ablation_changes_the_models_and_nothing_else(quick_output_init, qui
     for setting, kinds in ablation["models"].items():  # other models: other scores
         for kind, scores in kinds.items():
             assert scores["test_set"] != models[setting][kind]["test_set"]
-    record = _json(quick_output_init / "seed_1" / "run.json")
+    record = _json(quick_output_init / exp_output_init.MODELS / "run.json")
     assert {t["output_init"] for t in record["config"]["training"].values()} == {
         "truncated_normal"}
+
+
+def test_the_ablation_summary_reads_the_models_and_the_unseen_mazes_of_each_seed():
+    def seed(on_target, success):
+        return {"models": {"random_3x3_2_rooms": {"gnn": _model(1.0, on_target)}},
+                "generalisation": {"3x3_2_rooms": {"summary": {"gnn": _unseen(success)}}}}
+    summary = exp_output_init.over_seeds([seed(0.0, 0.25), seed(1.0, 0.75), seed(1.0, 0.5)],
+                                         samples=200, seed=0)
+    on_target = summary["models"]["random_3x3_2_rooms"]["gnn"]["test_reward_on_target"]
+    assert on_target["mean"] == pytest.approx(2 / 3) and on_target["min"] == 0.0
+    success = summary["generalisation"]["3x3_2_rooms"]["gnn"]["success_rate"]
+    assert success["mean"] == pytest.approx(0.5) and (success["min"], success["max"]) == (
+        0.25, 0.75)

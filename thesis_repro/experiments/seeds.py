@@ -1,12 +1,13 @@
-"""Several seeds of the one-seed experiments (5.2.1, 5.2.2) and their summary (beyond the thesis).
+"""Several seeds of the one-seed experiments (5.2.1, 5.2.2, the output_init ablation) and
+their summary (beyond the thesis).
 
-`run_experiments.py --experiment 5.2 --seeds 1-5` runs each seed as a whole run of its
-own, into a results root per seed, and after every seed writes the summary over the
-seeds finished so far:
+`run_experiments.py --experiment 5.2 --seeds 1-5` (or `--experiment output_init`) runs
+each seed as a whole run of its own, into a results root per seed, and after every seed
+writes the summary over the seeds finished so far:
 
   <results>/seeds/seed_<n>/<id>/       the run of <id> with --seed n (metrics.json and
                                        run.json are committed, the rest is not)
-  <results>/seeds/summary_<id>.json    every SUMMARISED number of <id>: mean, min, max and
+  <results>/seeds/summary_<id>.json    every number of <id>'s over_seeds: mean, min, max and
                                        a 95% bootstrap interval over the finished seeds
   <results>/seeds/summary_<id>.md      the same as a table
 
@@ -17,7 +18,8 @@ import os
 
 from thesis_repro.experiments import common
 
-SWEPT = ("5.2.1", "5.2.2")  # one seed per run; 5.2.3 and 5.2.4 run their five seeds themselves
+# One seed per run; 5.2.3, 5.2.4 and E run their seeds themselves or have one.
+SWEPT = ("5.2.1", "5.2.2", "output_init")
 FOLDER = "seeds"
 BOOTSTRAP_SAMPLES = 10000  # percentile bootstrap over seeds
 BOOTSTRAP_SEED = 0

@@ -5,29 +5,31 @@ Fig 4.2 starts each output layer at zero. In the GNN reward model this means `f_
 of Eq 4.5 starts from an all-zero input, and in 5.2.1 that model never learns the
 terminal reward. Here the GNN and NN models of the four random-maze settings are trained
 again with the output layers drawn like the hidden ones (`mlp.OUTPUT_INITS`:
-'truncated_normal', stddev sqrt(2 / H)) for the seeds of the seed sweep, and the DQNs of
-5.2.2 plan with them on the same unseen mazes. Everything else is 5.2.1's and 5.2.2's
-code and config, so the results compare one for one with `results/seeds/`.
+'truncated_normal', stddev sqrt(2 / H)), and the DQNs of 5.2.2 plan with them on the same
+unseen mazes. Everything else is 5.2.1's and 5.2.2's code and config, so one seed of the
+ablation compares one for one with the same seed of 5.2.1 and 5.2.2.
+
+Like 5.2.1 and 5.2.2 it is a one-seed run; its five seeds are the seed sweep's
+(`--experiment output_init --seeds 1-5`, summary in results/seeds/summary_output_init.*).
 
 Output under `out_dir`:
-  seed_<n>/        that seed's data, checkpoints and predictions (5.2.1's layout; not
-                   committed), and its run.json
-  metrics.json     per seed: `models` (5.2.1's scores) and `generalisation` (5.2.2's
-                   table); `over_seeds`: both summarised over the seeds
-  summary.md       `over_seeds` as a table
-  run.json         config, seeds, package versions, git revision
+  models/          the seed's data, checkpoints and predictions in 5.2.1's layout, with a
+                   5.2.1 run.json for 5.2.2's loaders (not committed)
+  metrics.json     `models` (5.2.1's scores) and `generalisation` (5.2.2's table)
+  summary.md       the generalisation table and the reward on the target, per setting
+  run.json         config, seed, package versions, git revision
 """
 import dataclasses
 import os
-from typing import Any, Tuple
 
-from thesis_repro.experiments import common, exp_5_2_1, exp_5_2_2, seeds
+from thesis_repro.experiments import common, exp_5_2_1, exp_5_2_2
 from thesis_repro.experiments.exp_5_2_1.settings import setting_name
 
 EXPERIMENT_ID = "output_init"
 REQUIRES = ()
 REGIME = "random"  # the models that plan on unseen mazes (5.2.2's generalisation table)
 OUTPUT_INIT = "truncated_normal"  # instead of Fig 4.2's zeros
+MODELS = "models"  # the subfolder that holds the seed's models as a 5.2.1 results folder
 
 
 def with_output_init(models, output_init):
@@ -40,116 +42,88 @@ def with_output_init(models, output_init):
 @dataclasses.dataclass(frozen=True)
 class Config:
     """The ablation at thesis settings: 5.2.1's and 5.2.2's configs but for the output layers."""
-    seeds: Tuple[int, ...] = (1, 2, 3, 4, 5)  # as the seed sweep (results/seeds/)
     models: exp_5_2_1.Config = dataclasses.field(
         default_factory=lambda: with_output_init(exp_5_2_1.Config(), OUTPUT_INIT))
     planning: exp_5_2_2.Config = dataclasses.field(default_factory=exp_5_2_2.Config)
 
 
 def quick_config():
-    return Config(seeds=(1, 2), models=with_output_init(exp_5_2_1.quick_config(), OUTPUT_INIT),
+    return Config(models=with_output_init(exp_5_2_1.quick_config(), OUTPUT_INIT),
                   planning=exp_5_2_2.quick_config())
 
 
 def unit_names(config, seed):
-    """What `--only` may name: one seed of the ablation, e.g. `seed_2`."""
-    del seed  # the ablation runs the seeds of its config
-    return [seed_name(s) for s in config.seeds]
+    """What `--only` may name: a random-maze setting (its models), e.g. random_3x3_no_rooms."""
+    del seed
+    return [setting_name(REGIME, name) for name in config.models.layouts]
 
 
 def check_inputs(context):
     del context  # the ablation trains its own models
 
 
-def seed_name(seed):
-    return "seed_%d" % seed
+def model_jobs(context, model_dir):
+    """Phase 1: the random-maze GNN and NN models (5.2.1's units)."""
+    return [exp_5_2_1.SettingJob(
+        regime=REGIME, layout_name=name, config=context.config.models, seed=context.seed,
+        out_dir=model_dir, started=context.log.start)
+        for name in context.config.models.layouts
+        if not context.only or setting_name(REGIME, name) in context.only]
 
 
-@dataclasses.dataclass(frozen=True)
-class SeedUnit:
-    """A 5.2.1 or 5.2.2 unit of one seed, named after the seed."""
-    seed: int
-    job: Any  # exp_5_2_1.SettingJob or exp_5_2_2.UnseenJob
-
-    @property
-    def name(self):
-        return "%s/%s" % (seed_name(self.seed), self.job.name)
-
-    @property
-    def cost(self):
-        return self.job.cost
-
-    def __call__(self):
-        return self.job()
-
-
-def model_units(context, chosen):
-    """Phase 1: the random-maze GNN and NN models of every seed (5.2.1's units)."""
-    return [SeedUnit(seed, exp_5_2_1.SettingJob(
-        regime=REGIME, layout_name=name, config=context.config.models, seed=seed,
-        out_dir=os.path.join(context.out_dir, seed_name(seed)), started=context.log.start))
-        for seed in chosen for name in context.config.models.layouts]
-
-
-def record_models(context, seed):
-    """A seed's models as a 5.2.1 results folder for 5.2.2's loaders: its run.json."""
-    common.write_json(os.path.join(context.out_dir, seed_name(seed), "run.json"),
-                      common.run_record(exp_5_2_1.EXPERIMENT_ID, context.config.models, seed,
-                                        context.quick, regimes=[REGIME],
-                                        ablation=EXPERIMENT_ID))
-
-
-def planning_units(context, chosen):
-    """Phase 2: 5.2.2's generalisation units on each seed's models."""
-    return [SeedUnit(seed, job) for seed in chosen for job in exp_5_2_2.unseen_jobs(
-        context.config.planning, context.config.planning.layouts,
-        os.path.join(context.out_dir, seed_name(seed)), seed, context.log.start)]
-
-
-def seed_metrics(seed, layouts, model_results, planning_jobs, planning_results, config):
-    """One seed's `models` (5.2.1's metrics) and `generalisation` (5.2.2's table)."""
-    name = seed_name(seed)
-    return {
-        "models": {setting_name(REGIME, layout): model_results[
-            "%s/%s" % (name, setting_name(REGIME, layout))]["metrics"] for layout in layouts},
-        "generalisation": exp_5_2_2.generalisation_table(
-            [(u.job, planning_results[u.name]) for u in planning_jobs if u.seed == seed],
-            config.planning),
-    }
+def record_models(context, model_dir):
+    """The models as a 5.2.1 results folder for 5.2.2's loaders: its run.json."""
+    common.write_json(os.path.join(model_dir, "run.json"), common.run_record(
+        exp_5_2_1.EXPERIMENT_ID, context.config.models, context.seed, context.quick,
+        regimes=[REGIME], ablation=EXPERIMENT_ID))
 
 
 def run(context):
-    config = context.config
-    chosen = [s for s in config.seeds if not context.only or seed_name(s) in context.only]
-    for seed in chosen:
-        for sub in ("data", "checkpoints", "predictions", "tensorboard"):
-            os.makedirs(os.path.join(context.out_dir, seed_name(seed), sub), exist_ok=True)
-    context.log("output-layer ablation: output layers %s, seeds %s, %d worker(s)" % (
-        OUTPUT_INIT, ", ".join(map(str, chosen)), context.workers))
-    models = common.run_units(context, model_units(context, chosen))
-    for seed in chosen:
-        record_models(context, seed)
-    planning_jobs = planning_units(context, chosen)
+    config, model_dir = context.config, os.path.join(context.out_dir, MODELS)
+    for sub in ("data", "checkpoints", "predictions", "tensorboard"):
+        os.makedirs(os.path.join(model_dir, sub), exist_ok=True)
+    context.log("output-layer ablation: output layers %s, seed %d, %d worker(s)" % (
+        OUTPUT_INIT, context.seed, context.workers))
+    jobs = model_jobs(context, model_dir)
+    models = common.run_units(context, jobs)
+    record_models(context, model_dir)
+    planning_jobs = exp_5_2_2.unseen_jobs(
+        config.planning, [n for n in config.planning.layouts
+                          if setting_name(REGIME, n) in {j.name for j in jobs}],
+        model_dir, context.seed, context.log.start)
     planning = common.run_units(context, planning_jobs)
-    metrics = {seed_name(s): seed_metrics(s, config.models.layouts, models, planning_jobs,
-                                          planning, config) for s in chosen}
-    per_seed = [metrics[seed_name(s)] for s in chosen]
-    metrics["over_seeds"] = {
-        "models": exp_5_2_1.over_seeds([m["models"] for m in per_seed],
-                                       seeds.BOOTSTRAP_SAMPLES, seeds.BOOTSTRAP_SEED),
-        "generalisation": exp_5_2_2.unseen_over_seeds(
-            [m["generalisation"] for m in per_seed], seeds.BOOTSTRAP_SAMPLES,
-            seeds.BOOTSTRAP_SEED)}
-    common.finish(context, metrics, plot, seeds=chosen, output_init=OUTPUT_INIT)
+    metrics = {
+        "models": {job.name: models[job.name]["metrics"] for job in jobs},
+        "generalisation": exp_5_2_2.generalisation_table(
+            [(job, planning[job.name]) for job in planning_jobs], config.planning)}
+    common.finish(context, metrics, plot, output_init=OUTPUT_INIT)
+
+
+def over_seeds(per_seed, samples, seed):
+    """The seeds' `metrics.json` summarised: 5.2.1's numbers of `models` and 5.2.2's of
+    `generalisation` (for the seed sweep)."""
+    return {"models": exp_5_2_1.over_seeds([m["models"] for m in per_seed], samples, seed),
+            "generalisation": exp_5_2_2.unseen_over_seeds(
+                [m["generalisation"] for m in per_seed], samples, seed)}
 
 
 def plot(out_dir):
-    """summary.md: the numbers over seeds as a table (the README reads them beside
-    results/seeds/)."""
+    """summary.md: this seed's generalisation table and reward model scores."""
     metrics = common.read_json(os.path.join(out_dir, "metrics.json"))
-    done = [int(k.split("_")[1]) for k in metrics if k.startswith("seed_")]
-    data = {"experiment": EXPERIMENT_ID, "quick": common.read_json(
-        os.path.join(out_dir, "run.json"))["quick"], "seeds_requested": done,
-        "seeds_finished": done, "over_seeds": metrics["over_seeds"]}
+    lines = ["# Output-layer ablation (output layers %s), one seed" % OUTPUT_INIT, "",
+             "| pair | agent | success rate | optimal path rate | value MAE |",
+             "|---|---|---|---|---|"]
+    for pair, table in metrics["generalisation"].items():
+        for agent, row in table["summary"].items():
+            lines.append("| %s | %s | %.3g | %.3g | %.3g |" % tuple(
+                [pair, agent] + [row[k]["mean"] for k in exp_5_2_2.SUMMARISED_UNSEEN]))
+    numbers = list(exp_5_2_1.SUMMARISED)
+    lines += ["", "| setting | model | %s |" % " | ".join(numbers),
+              "|---|---|%s" % ("---|" * len(numbers))]
+    for setting, kinds in metrics["models"].items():
+        for kind, scores in kinds.items():
+            lines.append("| %s | %s | %s |" % (setting, kind, " | ".join(
+                "-" if v is None else "%.3g" % v for v in (
+                    reader(scores) for reader in exp_5_2_1.SUMMARISED.values()))))
     with open(os.path.join(out_dir, "summary.md"), "w") as handle:
-        handle.write(seeds.summary_table(data, "metrics.json"))
+        handle.write("\n".join(lines) + "\n")
