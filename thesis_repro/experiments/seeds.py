@@ -49,14 +49,15 @@ def seed_root(root, seed):
 
 
 def finished(out_dir, seed, quick, config):
-    """Whether `out_dir` holds a finished run of this seed, mode and config.
+    """The `run.json` of the finished run of this seed, mode and config in `out_dir`, or
+    None when `out_dir` holds no finished run.
 
     Raises:
       common.UsageError: it holds a finished run of other settings.
     """
     record_path = os.path.join(out_dir, "run.json")
     if not os.path.isfile(record_path):
-        return False
+        return None
     record = common.read_json(record_path)
     if (record.get("seed"), record.get("quick"), record.get("config"), record.get("only")) != (
             seed, quick, common.to_jsonable(config), []):
@@ -65,22 +66,21 @@ def finished(out_dir, seed, quick, config):
             "--overwrite to run the sweep again, or move that folder away" % (
                 out_dir, record.get("seed"), "--quick" if record.get("quick") else
                 "thesis settings"))
-    return True
+    return record
 
 
 def summary(module, root, seeds, quick, config):
     """`module.over_seeds` over the seeds of `seeds` whose run of `module` has finished."""
-    done = [s for s in seeds if finished(os.path.join(seed_root(root, s), module.EXPERIMENT_ID),
-                                         s, quick, config)]
-    folders = [os.path.join(seed_root(root, s), module.EXPERIMENT_ID) for s in done]
-    records = [common.read_json(os.path.join(f, "run.json")) for f in folders]
+    folders = {s: os.path.join(seed_root(root, s), module.EXPERIMENT_ID) for s in seeds}
+    records = {s: finished(folders[s], s, quick, config) for s in seeds}
+    done = [s for s in seeds if records[s]]
     return {
         "experiment": module.EXPERIMENT_ID, "quick": quick,
         "seeds_requested": list(seeds), "seeds_finished": done,
-        "git_revisions": {str(s): r["git_revision"] for s, r in zip(done, records)},
+        "git_revisions": {str(s): records[s]["git_revision"] for s in done},
         "bootstrap": {"samples": BOOTSTRAP_SAMPLES, "seed": BOOTSTRAP_SEED},
         "over_seeds": module.over_seeds(
-            [common.read_json(os.path.join(f, "metrics.json")) for f in folders],
+            [common.read_json(os.path.join(folders[s], "metrics.json")) for s in done],
             BOOTSTRAP_SAMPLES, BOOTSTRAP_SEED) if done else None,
     }
 
