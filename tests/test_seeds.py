@@ -73,6 +73,12 @@ def test_the_5_2_1_summary_over_hand_made_seeds(tmp_path):
     table = (tmp_path / seeds.FOLDER / "summary_5.2.1.md").read_text()
     assert "2 of 4 seeds finished (1, 2)" in table
     assert "| random_3x3_2_rooms / gnn | test_transition_mse | 2 | " in table
+    gnn_2 = data["per_seed"]["2"]["random_3x3_2_rooms"]["gnn"]  # each seed's own numbers
+    assert gnn_2["test_transition_mse"] == 3.0 and gnn_2["test_reward_on_target"] is None
+    rows = {line.split(" | ")[1]: line for line in table.splitlines()
+            if line.startswith("| random_3x3_2_rooms / gnn |")}
+    assert rows["test_transition_mse"].endswith("| 1 | 3 | 1 | 3 |")  # min, max, seed 1, 2
+    assert rows["test_reward_on_target"].endswith("| 0 | 0 | 0 | - |")  # seed 2: none
 
 
 def _dqn(reached, mae):

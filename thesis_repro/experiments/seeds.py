@@ -70,18 +70,22 @@ def finished(out_dir, seed, quick, config):
 
 
 def summary(module, root, seeds, quick, config):
-    """`module.over_seeds` over the seeds of `seeds` whose run of `module` has finished."""
+    """`module.over_seeds` over the seeds of `seeds` whose run of `module` has finished,
+    and each finished seed's own numbers (`per_seed`: the same tree, one value a number),
+    so that a reader can count the seeds in which a claim holds."""
     folders = {s: os.path.join(seed_root(root, s), module.EXPERIMENT_ID) for s in seeds}
     records = {s: finished(folders[s], s, quick, config) for s in seeds}
     done = [s for s in seeds if records[s]]
+    metrics = {s: common.read_json(os.path.join(folders[s], "metrics.json")) for s in done}
     return {
         "experiment": module.EXPERIMENT_ID, "quick": quick,
         "seeds_requested": list(seeds), "seeds_finished": done,
         "git_revisions": {str(s): records[s]["git_revision"] for s in done},
         "bootstrap": {"samples": BOOTSTRAP_SAMPLES, "seed": BOOTSTRAP_SEED},
-        "over_seeds": module.over_seeds(
-            [common.read_json(os.path.join(folders[s], "metrics.json")) for s in done],
-            BOOTSTRAP_SAMPLES, BOOTSTRAP_SEED) if done else None,
+        "over_seeds": module.over_seeds([metrics[s] for s in done], BOOTSTRAP_SAMPLES,
+                                        BOOTSTRAP_SEED) if done else None,
+        "per_seed": {str(s): _values(module.over_seeds([metrics[s]], 1, BOOTSTRAP_SEED))
+                     for s in done},
     }
 
 
@@ -105,15 +109,42 @@ def summary_table(data, source):
                  len(data["seeds_finished"]), len(data["seeds_requested"]),
                  ", ".join(map(str, data["seeds_finished"])) or "none",
                  "quick" if data["quick"] else "thesis"), "",
-             "| where | number | mean | 95% interval | min | max |", "|---|---|---|---|---|---|"]
+             "| where | number | mean | 95%% interval | min | max | %s |" % " | ".join(
+                 "seed %d" % seed for seed in data["seeds_finished"]),
+             "|---|---|---|---|---|---|%s" % ("---|" * len(data["seeds_finished"]))]
+    per_seed = [dict(_value_entries(data["per_seed"][str(seed)]))
+                for seed in data["seeds_finished"]]
     for where, name, entry in _entries(data["over_seeds"] or {}):
+        values = " | ".join(_number(values.get((where, name))) for values in per_seed)
         if entry is None:
-            lines.append("| %s | %s | - | - | - | - |" % (where, name))
+            lines.append("| %s | %s | - | - | - | - | %s |" % (where, name, values))
             continue
-        lines.append("| %s | %s | %.3g | %.3g - %.3g | %.3g | %.3g |" % (
+        lines.append("| %s | %s | %.3g | %.3g - %.3g | %.3g | %.3g | %s |" % (
             where, name, entry["mean"], entry["ci95"][0], entry["ci95"][1], entry["min"],
-            entry["max"]))
+            entry["max"], values))
     return "\n".join(lines) + "\n"
+
+
+def _number(value):
+    return "-" if value is None else "%.3g" % value
+
+
+def _values(tree):
+    """An `over_seeds` tree of one seed with each entry replaced by its value (None where
+    that seed has none)."""
+    if "seeds" in tree:
+        return {name: None if entry is None else entry["mean"]
+                for name, entry in tree.items() if name != "seeds"}
+    return {key: _values(sub) for key, sub in tree.items()}
+
+
+def _value_entries(tree, path=()):
+    """`((where, number), value)` for every value of a `_values` tree."""
+    for key, sub in tree.items():
+        if isinstance(sub, dict):
+            yield from _value_entries(sub, path + (key,))
+        else:
+            yield (" / ".join(path), key), sub
 
 
 def _entries(tree, path=()):
