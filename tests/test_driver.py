@@ -222,6 +222,16 @@ def test_existing_results_are_not_half_overwritten(capsys, tmp_path):
     assert os.listdir(str(target)) == ["metrics.json"]
 
 
+def test_a_folder_that_holds_only_its_notes_takes_a_run_without_overwrite(tmp_path):
+    target = tmp_path / "output_init"
+    target.mkdir()
+    (target / "README.md").write_text("claims checked by hand")
+    common.check_target(str(target), overwrite=False)  # notes alone are not results
+    (target / "run.json").write_text("{}")
+    with pytest.raises(common.UsageError, match="already holds results"):
+        common.check_target(str(target), overwrite=False)
+
+
 def test_a_failing_run_leaves_no_partial_results(tmp_path, monkeypatch):
     def fail_midway(context):
         os.makedirs(os.path.join(context.out_dir, "data"))

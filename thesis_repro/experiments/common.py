@@ -302,7 +302,8 @@ def check_target(out_dir, overwrite):
     except OSError as error:
         raise UsageError("cannot write results under %s (%s); choose another --out"
                          % (existing, error.strerror))
-    if os.path.isdir(out_dir) and os.listdir(out_dir) and not overwrite:
+    held = set(os.listdir(out_dir)) - {NOTES} if os.path.isdir(out_dir) else set()
+    if held and not overwrite:  # a folder with only its notes holds no results yet
         raise UsageError(
             "%s already holds results; pass --overwrite to replace it (the old folder is "
             "replaced only once the new run has finished) or choose another --out" % out_dir)
