@@ -100,7 +100,7 @@ def write_summary(root, data):
 
 def summary_table(data, source):
     """The summary `data` (read from the file `source`) as Markdown: one row per number,
-    its mean, interval and range."""
+    its mean, interval and range, and its value in each finished seed."""
     lines = ["# Experiment %s over seeds (from %s)" % (data["experiment"], source), "",
              "%d of %d seeds finished (%s); %s settings. Each number: mean over the seeds, "
              "95%% percentile bootstrap interval of that mean, and the smallest and largest "
@@ -115,13 +115,13 @@ def summary_table(data, source):
     per_seed = [dict(_value_entries(data["per_seed"][str(seed)]))
                 for seed in data["seeds_finished"]]
     for where, name, entry in _entries(data["over_seeds"] or {}):
-        values = " | ".join(_number(values.get((where, name))) for values in per_seed)
+        seed_values = " | ".join(_number(seed.get((where, name))) for seed in per_seed)
         if entry is None:
-            lines.append("| %s | %s | - | - | - | - | %s |" % (where, name, values))
+            lines.append("| %s | %s | - | - | - | - | %s |" % (where, name, seed_values))
             continue
         lines.append("| %s | %s | %.3g | %.3g - %.3g | %.3g | %.3g | %s |" % (
             where, name, entry["mean"], entry["ci95"][0], entry["ci95"][1], entry["min"],
-            entry["max"], values))
+            entry["max"], seed_values))
     return "\n".join(lines) + "\n"
 
 
