@@ -38,8 +38,9 @@ def parse_args(argv):
     parser.add_argument("--seed", type=int, default=None,
                         help="run seed, a non-negative integer (default 1, the thesis's seed(1))")
     parser.add_argument("--seeds", default=None,
-                        help="several run seeds, e.g. 1-5 or 1,3,5, for 5.2.1, 5.2.2 and output_init: each "
-                             "seed a whole run under <results>/seeds/seed_<n>/, then the "
+                        help="several run seeds, e.g. 1-5 or 1,3,5, for 5.2.1, 5.2.2 and "
+                             "output_init: each seed a whole run under "
+                             "<results>/seeds/seed_<n>/, then the "
                              "summary over the finished seeds in <results>/seeds/; an "
                              "interrupted sweep goes on at its first unfinished seed")
     parser.add_argument("--out", default=None,

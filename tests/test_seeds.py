@@ -1,4 +1,5 @@
-"""Several seeds of 5.2.1, 5.2.2 and the ablation (`--seeds`): parsing, resuming, and the summary over seeds."""
+"""Several seeds of 5.2.1, 5.2.2 and the ablation (`--seeds`): parsing, resuming, and the
+summary over seeds."""
 import json
 import os
 import shutil

@@ -108,15 +108,16 @@ def over_seeds(per_seed, samples, seed):
 
 
 def plot(out_dir):
-    """summary.md: this seed's generalisation table and reward model scores."""
+    """summary.md: this seed's generalisation table (5.2.2's numbers of it) and its models'
+    5.2.1 scores."""
     metrics = common.read_json(os.path.join(out_dir, "metrics.json"))
+    unseen = list(exp_5_2_2.SUMMARISED_UNSEEN)
     lines = ["# Output-layer ablation (output layers %s), one seed" % OUTPUT_INIT, "",
-             "| pair | agent | success rate | optimal path rate | value MAE |",
-             "|---|---|---|---|---|"]
+             "| pair | agent | %s |" % " | ".join(unseen), "|---|---|%s" % ("---|" * len(unseen))]
     for pair, table in metrics["generalisation"].items():
         for agent, row in table["summary"].items():
-            lines.append("| %s | %s | %.3g | %.3g | %.3g |" % tuple(
-                [pair, agent] + [row[k]["mean"] for k in exp_5_2_2.SUMMARISED_UNSEEN]))
+            lines.append("| %s | %s | %s |" % (pair, agent, " | ".join(
+                "%.3g" % read(row) for read in exp_5_2_2.SUMMARISED_UNSEEN.values())))
     numbers = list(exp_5_2_1.SUMMARISED)
     lines += ["", "| setting | model | %s |" % " | ".join(numbers),
               "|---|---|%s" % ("---|" * len(numbers))]
