@@ -112,16 +112,15 @@ def summary_table(data, source):
              "| where | number | mean | 95%% interval | min | max | %s |" % " | ".join(
                  "seed %d" % seed for seed in data["seeds_finished"]),
              "|---|---|---|---|---|---|%s" % ("---|" * len(data["seeds_finished"]))]
-    per_seed = [dict(_value_entries(data["per_seed"][str(seed)]))
-                for seed in data["seeds_finished"]]
+    per_seed = [{(where, name): value for where, name, value in
+                 _entries(data["per_seed"][str(seed)])} for seed in data["seeds_finished"]]
     for where, name, entry in _entries(data["over_seeds"] or {}):
-        seed_values = " | ".join(_number(seed.get((where, name))) for seed in per_seed)
-        if entry is None:
-            lines.append("| %s | %s | - | - | - | - | %s |" % (where, name, seed_values))
-            continue
-        lines.append("| %s | %s | %.3g | %.3g - %.3g | %.3g | %.3g | %s |" % (
-            where, name, entry["mean"], entry["ci95"][0], entry["ci95"][1], entry["min"],
-            entry["max"], seed_values))
+        mean, low, high, least, most = (None,) * 5 if entry is None else (
+            entry["mean"], entry["ci95"][0], entry["ci95"][1], entry["min"], entry["max"])
+        interval = "-" if entry is None else "%s - %s" % (_number(low), _number(high))
+        cells = [where, name, _number(mean), interval, _number(least), _number(most)]
+        cells += [_number(seed.get((where, name))) for seed in per_seed]
+        lines.append("| %s |" % " | ".join(cells))
     return "\n".join(lines) + "\n"
 
 
@@ -138,21 +137,12 @@ def _values(tree):
     return {key: _values(sub) for key, sub in tree.items()}
 
 
-def _value_entries(tree, path=()):
-    """`((where, number), value)` for every value of a `_values` tree."""
-    for key, sub in tree.items():
-        if isinstance(sub, dict):
-            yield from _value_entries(sub, path + (key,))
-        else:
-            yield (" / ".join(path), key), sub
-
-
 def _entries(tree, path=()):
-    """`(where, number, entry)` for every `statistics.over_seeds` result in a nested dict."""
-    if "seeds" in tree:  # one statistics.over_seeds result
-        for name, entry in tree.items():
-            if name != "seeds":
-                yield " / ".join(path), name, entry
-        return
+    """`(where, number, leaf)` for every number of a summary tree: each entry of an
+    `over_seeds` tree (`{'mean', 'ci95', 'min', 'max'}` or None; a group's `seeds` count
+    is not a number), or each value of a `per_seed` tree."""
     for key, sub in tree.items():
-        yield from _entries(sub, path + (key,))
+        if isinstance(sub, dict) and "mean" not in sub:
+            yield from _entries(sub, path + (key,))
+        elif key != "seeds":
+            yield " / ".join(path), key, sub

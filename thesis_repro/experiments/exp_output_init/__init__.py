@@ -89,7 +89,7 @@ def run(context):
     record_models(context, model_dir)
     planning_jobs = exp_5_2_2.unseen_jobs(
         config.planning, [n for n in config.planning.layouts
-                          if setting_name(REGIME, n) in {j.name for j in jobs}],
+                          if setting_name(REGIME, n) in models],
         model_dir, context.seed, context.log.start)
     planning = common.run_units(context, planning_jobs)
     metrics = {
