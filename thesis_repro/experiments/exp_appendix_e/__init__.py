@@ -141,35 +141,17 @@ def train_and_score(job):
     train = make_buffer(job.seed, "train", config.train_episodes, config.train_steps)
     samples = {"train": len(train["actions"]), "eval_episodes": config.eval_episodes}
     log("%s: %d training transitions (%d episodes of %d steps), %d epochs" % (
-        job.name, len(train["actions"]), config.train_episodes, config.train_steps,
+        job.name, samples["train"], config.train_episodes, config.train_steps,
         config.latent.epochs))
-    latent_config = dataclasses.replace(config.latent, loss=job.variant)
-    env = make_env(job.seed, "train")
-    model = LatentWorldModel(KIND, image_shape=env.observation_space.shape,
-                             num_actions=env.action_space.n, tile=TILE, config=latent_config,
-                             seed=seeding.derive_seed(job.seed, "init", job.variant))
-    best_dir = os.path.join(job.out_dir, "checkpoints", job.name)
+    model = new_model(job)
     history = model.fit(train, config.latent.epochs,
-                        seeding.derive_seed(job.seed, "batches", job.variant), best_dir=best_dir,
+                        seeding.derive_seed(job.seed, "batches", job.variant),
+                        best_dir=os.path.join(job.out_dir, "checkpoints", job.name),
                         resume_dir=job.resume_dir, log=log, label=job.name,
                         summary_dir=os.path.join(job.out_dir, "tensorboard", job.name))
-    plotted = np.arange(min(config.plotted_samples, len(train["actions"])))
-    latents = model.encode(train["next_states"][plotted])
-    positions = train["positions"][plotted]
-    example = int(seeding.rng(job.seed, "example").randint(len(plotted)))
-    np.savez_compressed(os.path.join(job.out_dir, "latents", job.name + ".npz"),
-                        latents=latents, positions=positions.astype(np.int8),
-                        example_image=train["states"][example],
-                        example_latents=model.encode(train["states"][example:example + 1])[0],
-                        example_action=train["actions"][example])
+    latents, positions = keep_latents(job, model, train)
     del train
-    evaluation = make_buffer(job.seed, "eval", config.eval_episodes, config.eval_steps)
-    tick = time.time()
-    ranking = k_step_ranking(model, evaluation, config.eval_steps, config.ranking_steps)
-    log("%s: ranking on %d held-out episodes %s (%.0fs)" % (
-        job.name, config.eval_episodes, " ".join(
-            "k=%s Hits@1 %.3f MRR %.3f" % (k, r["hits_at_1"], r["mrr"])
-            for k, r in ranking.items()), time.time() - tick))
+    ranking = score_ranking(job, model, log)
     model.close()
     best = history["best_epoch"]
     return {
@@ -180,6 +162,43 @@ def train_and_score(job):
                     "seconds_per_epoch": float(np.mean(history["seconds"]))},
         "samples": samples,
     }
+
+
+def new_model(job):
+    """The C-SWM model of one variant, shaped by the 2D-shapes environment."""
+    spaces = make_env(job.seed, "train")
+    return LatentWorldModel(KIND, image_shape=spaces.observation_space.shape,
+                            num_actions=spaces.action_space.n, tile=TILE,
+                            config=dataclasses.replace(job.config.latent, loss=job.variant),
+                            seed=seeding.derive_seed(job.seed, "init", job.variant))
+
+
+def keep_latents(job, model, train):
+    """The slots and true positions of the plotted training samples, saved with one
+    example image and its action (`latents/<variant>.npz`, Fig E.4 and E.3)."""
+    plotted = np.arange(min(job.config.plotted_samples, len(train["actions"])))
+    latents = model.encode(train["next_states"][plotted])
+    positions = train["positions"][plotted]
+    example = int(seeding.rng(job.seed, "example").randint(len(plotted)))
+    np.savez_compressed(os.path.join(job.out_dir, "latents", job.name + ".npz"),
+                        latents=latents, positions=positions.astype(np.int8),
+                        example_image=train["states"][example],
+                        example_latents=model.encode(train["states"][example:example + 1])[0],
+                        example_action=train["actions"][example])
+    return latents, positions
+
+
+def score_ranking(job, model, log):
+    """The C-SWM paper's ranking on the held-out episodes (`k_step_ranking`), logged."""
+    config = job.config
+    evaluation = make_buffer(job.seed, "eval", config.eval_episodes, config.eval_steps)
+    tick = time.time()
+    ranking = k_step_ranking(model, evaluation, config.eval_steps, config.ranking_steps)
+    log("%s: ranking on %d held-out episodes %s (%.0fs)" % (
+        job.name, config.eval_episodes, " ".join(
+            "k=%s Hits@1 %.3f MRR %.3f" % (k, r["hits_at_1"], r["mrr"])
+            for k, r in ranking.items()), time.time() - tick))
+    return ranking
 
 
 def run(context):
