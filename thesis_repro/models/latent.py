@@ -158,14 +158,8 @@ class LatentWorldModel(Checkpointed):
                     continue
                 tick = time.time()
                 losses = self.train_epoch(data, seeding.rng(seed, "epoch", epoch))
-                history["seconds"].append(time.time() - tick)
-                for term in self.terms:
-                    history[term].append(losses[term])
+                self._record(history, losses, time.time() - tick, best_dir)
                 scalars.write(epoch, losses)
-                best = history["best_epoch"]
-                if best is None or losses["total"] < history["total"][best - 1]:
-                    history["best_epoch"] = epoch
-                    self.save(best_dir)
                 self._keep(resume_dir, history)
                 tenth = epoch % max(1, epochs // 10) == 0 or epoch == epochs
                 if log is not None and (tenth or time.time() - logged >= LOG_SECONDS):
@@ -178,6 +172,17 @@ class LatentWorldModel(Checkpointed):
         if resume_dir is not None:
             shutil.rmtree(resume_dir, ignore_errors=True)
         return history
+
+    def _record(self, history, losses, seconds, best_dir):
+        """One finished epoch into `history`; the model into `best_dir` when its training
+        loss is the lowest so far (Sec 6.4: the best model is kept)."""
+        history["seconds"].append(seconds)
+        for term in self.terms:
+            history[term].append(losses[term])
+        best = history["best_epoch"]
+        if best is None or losses["total"] < history["total"][best - 1]:
+            history["best_epoch"] = len(history["total"])
+            self.save(best_dir)
 
     def _keep(self, resume_dir, history):
         """The state after a finished epoch, in a folder of its own that appears whole.
