@@ -166,9 +166,9 @@ def train_and_score(job):
 
 def new_model(job):
     """The C-SWM model of one variant, shaped by the 2D-shapes environment."""
-    spaces = make_env(job.seed, "train")
-    return LatentWorldModel(KIND, image_shape=spaces.observation_space.shape,
-                            num_actions=spaces.action_space.n, tile=TILE,
+    env = make_env(job.seed, "train")  # for its observation and action spaces
+    return LatentWorldModel(KIND, image_shape=env.observation_space.shape,
+                            num_actions=env.action_space.n, tile=TILE,
                             config=dataclasses.replace(job.config.latent, loss=job.variant),
                             seed=seeding.derive_seed(job.seed, "init", job.variant))
 
