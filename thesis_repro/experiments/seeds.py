@@ -115,11 +115,10 @@ def summary_table(data, source):
     per_seed = [{(where, name): value for where, name, value in
                  _entries(data["per_seed"][str(seed)])} for seed in data["seeds_finished"]]
     for where, name, entry in _entries(data["over_seeds"] or {}):
-        mean, low, high, least, most = (None,) * 5 if entry is None else (
-            entry["mean"], entry["ci95"][0], entry["ci95"][1], entry["min"], entry["max"])
-        interval = "-" if entry is None else "%s - %s" % (_number(low), _number(high))
-        cells = [where, name, _number(mean), interval, _number(least), _number(most)]
-        cells += [_number(seed.get((where, name))) for seed in per_seed]
+        stats = ["-"] * 4 if entry is None else [
+            _number(entry["mean"]), "%s - %s" % tuple(map(_number, entry["ci95"])),
+            _number(entry["min"]), _number(entry["max"])]
+        cells = [where, name] + stats + [_number(seed.get((where, name))) for seed in per_seed]
         lines.append("| %s |" % " | ".join(cells))
     return "\n".join(lines) + "\n"
 
