@@ -71,9 +71,7 @@ def e_step(threads=None):
     with threads_per_op(threads) if threads else contextlib.nullcontext():
         model = LatentWorldModel("gnn", (50, 50, 3), num_actions=20, tile=TILE,
                                  config=config, seed=0)
-    feed = {model.images: data["states"][batch], model.next_images: data["next_states"][batch],
-            model.actions: data["actions"][batch],
-            model.negative_order: np.random.RandomState(0).permutation(len(batch))}
+    feed = model.batch_feed(data, batch, np.random.RandomState(0).permutation(len(batch)))
     return model, lambda: model.session.run([model.losses, model.train_op], feed)
 
 

@@ -98,6 +98,9 @@ class LatentModelConfig:
     action_nodes: str = "all"  # the one-hot action on every slot (C-SWM's copy_action)
     reward_model: bool = True  # Eq 4.7 in the loss (Eq 5.3); Appendix E has no reward
     batch_norm_decay: float = 0.9  # Fig 5.6's BatchNorm, as PyTorch's momentum 0.1 (C-SWM)
+    # How, not what: train on each batch's distinct images and (image, action) pairs once
+    # each (models/distinct.py), the same loss and gradient; worth it where images repeat.
+    distinct_rows: bool = True
 
 
 LATENT = LatentModelConfig()
@@ -112,4 +115,5 @@ SHAPES_LATENT = dataclasses.replace(
     loss="cswm",  # App E: "the same contrastive loss function as presented in (Kipf et al.)"
     action_nodes="object",  # Fig E.3b: the moved object's node gets the one-hot direction
     reward_model=False,  # C-SWM learns no reward (the environment has none)
+    distinct_rows=False,  # random scenes rarely repeat within a batch
 )

@@ -24,12 +24,17 @@ class ObjectExtractor(snt.AbstractModule):
             self._batch_norm = snt.BatchNorm(decay_rate=batch_norm_decay, name="batch_norm")
             self._masks = snt.Conv2D(n_slots, 1, name="conv_slots")
 
-    def _build(self, images, is_training):
+    def _build(self, images, is_training, rows=None):
         """Args: images `[B, H, W, 3]` in [0, 1]; is_training: a Python bool (BatchNorm
-        uses the batch's statistics and updates its moving ones only when True).
-        Returns: masks `[B, H / tile, W / tile, K]` in (0, 1)."""
-        features = self._batch_norm(self._features(images), is_training=is_training,
-                                    test_local_stats=False)
+        uses the batch's statistics and updates its moving ones only when True);
+        rows: None, or `distinct.Rows` when `images` are a batch's distinct images only.
+        Returns: masks `[B, H / tile, W / tile, K]` in (0, 1), one per image given."""
+        features = self._features(images)
+        if rows is not None:  # BatchNorm's statistics over every image of the batch
+            features = tf.gather(features, rows.inverse)
+        features = self._batch_norm(features, is_training=is_training, test_local_stats=False)
+        if rows is not None:  # and on, once per distinct image
+            features = tf.gather(features, rows.first)
         return tf.sigmoid(self._masks(tf.nn.relu(features)))
 
 

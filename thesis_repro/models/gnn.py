@@ -59,15 +59,29 @@ class _MessagePassing(snt.AbstractModule):
                 use_received_edges=True, use_sent_edges=False, use_nodes=True,
                 use_globals=False, received_edges_reducer=sum_received)
 
-    def _build(self, states, actions):
-        """Args: states `[B, N, D]`, actions `[B]` int. Returns the graph after Eq 4.4."""
+    def _build(self, states, actions, state_of_row=None):
+        """Args: states `[B, N, D]`, actions `[B]` int; or states `[U, N, D]` and
+        `state_of_row` `[B]` int, row `b` being `(states[state_of_row[b]], actions[b])`.
+        Returns the graph after Eq 4.4, one per row."""
         graph = states_to_graphs(states)
         graph = self._edge_block(graph)  # Eq 4.3: h_ij = f_edge([s_i, s_j])
+        if state_of_row is not None:  # messages need no action: once per state, then per row
+            graph = _graphs_of_rows(graph, states, state_of_row)
         a = node_actions(actions, states.get_shape().as_list()[1], self._num_actions,
                          self._action_nodes)
         graph = graph.replace(nodes=tf.concat(
             [graph.nodes, tf.reshape(a, [-1, a.get_shape().as_list()[-1]])], axis=-1))
         return self._node_block(graph)  # Eq 4.4: f_node([s_i, a_i, sum_j h_ij])
+
+
+def _graphs_of_rows(graph, states, state_of_row):
+    """The graphs of `states` `[U, N, D]` with their edges, repeated as `state_of_row`."""
+    n_objects = states.get_shape().as_list()[1]
+    per_graph = n_objects * (n_objects - 1)  # fully connected, no self loops
+    edges = tf.reshape(graph.edges, [-1, per_graph, graph.edges.get_shape().as_list()[-1]])
+    edges = tf.gather(edges, state_of_row)
+    return states_to_graphs(tf.gather(states, state_of_row)).replace(
+        edges=tf.reshape(edges, [-1, edges.get_shape().as_list()[-1]]))
 
 
 class GNNTransition(snt.AbstractModule):
@@ -80,9 +94,13 @@ class GNNTransition(snt.AbstractModule):
             self._core = _MessagePassing(node_dim, num_actions, hidden_size, action_nodes,
                                          output_init, name="message_passing")
 
-    def _build(self, states, actions):
-        """Args: states `[B, N, D]`, actions `[B]`. Returns delta_s `[B, N, D]`."""
-        return tf.reshape(self._core(states, actions).nodes, tf.shape(states))
+    def _build(self, states, actions, state_of_row=None):
+        """Args: states `[B, N, D]`, actions `[B]` (or `state_of_row`, as
+        `_MessagePassing`). Returns delta_s `[B, N, D]`."""
+        nodes = self._core(states, actions, state_of_row).nodes
+        if state_of_row is None:  # a dynamic shape: a static one lets TF's graph optimiser
+            return tf.reshape(nodes, tf.shape(states))  # round E's stored numbers otherwise
+        return tf.reshape(nodes, [-1] + states.get_shape().as_list()[1:])  # one per row
 
 
 class GNNReward(snt.AbstractModule):
@@ -98,7 +116,8 @@ class GNNReward(snt.AbstractModule):
                 global_model_fn=mlp_model_fn(hidden_size, GNN_HIDDEN_LAYERS, 1, output_init),
                 use_edges=True, use_nodes=True, use_globals=False)
 
-    def _build(self, states, actions):
-        """Args: states `[B, N, D]`, actions `[B]`. Returns the reward `[B]`."""
-        graph = self._global_block(self._core(states, actions))  # Eq 4.5
+    def _build(self, states, actions, state_of_row=None):
+        """Args: states `[B, N, D]`, actions `[B]` (or `state_of_row`, as
+        `_MessagePassing`). Returns the reward `[B]`."""
+        graph = self._global_block(self._core(states, actions, state_of_row))  # Eq 4.5
         return tf.squeeze(graph.globals, axis=-1)

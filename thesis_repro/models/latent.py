@@ -22,6 +22,8 @@ from thesis_repro import seeding
 from thesis_repro.models import make_models
 from thesis_repro.models.checkpoints import Checkpointed, restore_checked
 from thesis_repro.models.contrastive import contrastive_terms
+from thesis_repro.models.distinct import (distinct_batch, distinct_batch_placeholders,
+                                          feed_of)
 from thesis_repro.models.encoder import ObjectEncoder, ObjectExtractor
 from thesis_repro.models.losses import reward_loss
 from thesis_repro.progress import time_left
@@ -58,6 +60,8 @@ class LatentWorldModel(Checkpointed):
             self.actions = tf.placeholder(tf.int32, [None], "actions")
             self.rewards = tf.placeholder(tf.float32, [None], "rewards")
             self.negative_order = tf.placeholder(tf.int32, [None], "negative_order")
+            self.distinct = (distinct_batch_placeholders(image_shape)
+                             if config.distinct_rows else None)  # training's inputs then
             self.extractor = ObjectExtractor(config.n_slots, config.extractor_channels, tile,
                                              config.batch_norm_decay)
             self.encoder = ObjectEncoder(config.hidden_size, config.slot_dim)
@@ -75,26 +79,47 @@ class LatentWorldModel(Checkpointed):
             self.session = tf.Session(graph=self.graph, config=session_config())
             self.session.run(tf.global_variables_initializer())
 
-    def _encode(self, images, is_training):
-        """Images `[B, H, W, 3]` uint8 -> masks `[B, h, w, K]` and slots `[B, K, D]`."""
-        masks = self.extractor(tf.cast(images, tf.float32) / 255.0, is_training)
+    def _encode(self, images, is_training, rows=None):
+        """Images `[B, H, W, 3]` uint8 -> masks `[B, h, w, K]` and slots `[B, K, D]`
+        (with `rows`, a batch's distinct images: see `ObjectExtractor`)."""
+        masks = self.extractor(tf.cast(images, tf.float32) / 255.0, is_training, rows)
         return masks, self.encoder(masks)
+
+    def _training_latents(self):
+        """`z_t` and `z_{t+1}` `[B, K, D]` of the fed batch, and `per_row(model)`: a model
+        of (slots, action) applied to each row `(z_t, a_t)`.
+
+        Two connections of the encoder, as C-SWM's two calls, each normalised with its
+        own batch's statistics; the moving statistics are updated for z_t first, then for
+        z_{t+1} (two unordered updates of one variable would make runs differ). With
+        `distinct_rows`, each distinct image and pair is computed once (models/distinct.py).
+        """
+        batch, updates = self.distinct, tf.GraphKeys.UPDATE_OPS
+        if batch is None:
+            _, z = self._encode(self.images, True)
+            with tf.control_dependencies(tf.get_collection(updates)):
+                _, z_next = self._encode(self.next_images, True)
+            return z, z_next, lambda model: model(z, self.actions)
+        _, z_images = self._encode(batch.images, True, batch.rows)
+        with tf.control_dependencies(tf.get_collection(updates)):
+            _, z_next_images = self._encode(batch.next_images, True, batch.next_rows)
+
+        def per_row(model):  # once per distinct pair, then to every row
+            pairs = model(z_images, batch.pair_actions, batch.pair_images)
+            return tf.gather(pairs, batch.pair_rows)
+        return (tf.gather(z_images, batch.rows.inverse),
+                tf.gather(z_next_images, batch.next_rows.inverse), per_row)
 
     def _build_training(self):
         config = self.config
-        # Two connections, as C-SWM's two calls, each normalised with its own batch's
-        # statistics; the moving statistics are updated for z_t first, then for z_{t+1}
-        # (two unordered updates of one variable would make runs differ).
-        _, z = self._encode(self.images, True)
-        with tf.control_dependencies(tf.get_collection(tf.GraphKeys.UPDATE_OPS)):
-            _, z_next = self._encode(self.next_images, True)
-        delta = self.transition(z, self.actions)
+        z, z_next, per_row = self._training_latents()
+        delta = per_row(self.transition)
         negatives = tf.gather(z, self.negative_order)  # z~: z_t of another sample
         positive, hinge = contrastive_terms(z, delta, z_next, negatives, config.margin,
                                             config.loss, config.sigma)  # Eq 4.6
         self.losses = {"positive": positive, "hinge": hinge, "total": positive + hinge}
         if self.reward is not None:
-            reward = reward_loss(self.reward(z, self.actions), self.rewards)  # Eq 4.7
+            reward = reward_loss(per_row(self.reward), self.rewards)  # Eq 4.7
             self.losses.update(reward=reward, total=reward + positive + hinge)  # Eq 5.3
         # Every variable so far is the model's (BatchNorm's moving statistics included);
         # Adam's come next.
@@ -122,16 +147,26 @@ class LatentWorldModel(Checkpointed):
         starts = range(0, len(order), size)
         for start in starts:
             index = order[start:start + size]
-            feed = {self.images: data["states"][index],
-                    self.next_images: data["next_states"][index],
-                    self.actions: data["actions"][index],
-                    self.negative_order: rng.permutation(len(index))}
-            if self.reward is not None:
-                feed[self.rewards] = data["rewards"][index]
+            feed = self.batch_feed(data, index, rng.permutation(len(index)))
             losses, _ = self.session.run([self.losses, self.train_op], feed)
             for term in self.terms:
                 sums[term] += float(losses[term])
         return {term: sums[term] / len(starts) for term in self.terms}
+
+    def batch_feed(self, data, index, negative_order):
+        """The training feed of the transitions `data[...][index]`, the negative of row
+        `i` being `z_t` of row `negative_order[i]`."""
+        states, next_states, actions = (data[key][index]
+                                        for key in ("states", "next_states", "actions"))
+        feed = {self.negative_order: negative_order}
+        if self.distinct is None:
+            feed.update({self.images: states, self.next_images: next_states,
+                         self.actions: actions})
+        else:
+            feed.update(feed_of(self.distinct, distinct_batch(states, next_states, actions)))
+        if self.reward is not None:
+            feed[self.rewards] = data["rewards"][index]
+        return feed
 
     def fit(self, data, epochs, seed, best_dir, resume_dir=None, log=None, label="",
             summary_dir=None):

@@ -7,8 +7,11 @@ from thesis_repro.models.mlp import MLP
 NN_HIDDEN_LAYERS = 4  # Fig 4.3: four hidden layers
 
 
-def _inputs(states, actions, num_actions):
-    """`[B, N, D]`, `[B]` -> `[B, N * D + A]` (Fig 4.1c plus the one-hot action)."""
+def _inputs(states, actions, num_actions, state_of_row):
+    """`[B, N, D]`, `[B]` -> `[B, N * D + A]` (Fig 4.1c plus the one-hot action); with
+    `state_of_row` `[B]`, row `b`'s state is `states[state_of_row[b]]`."""
+    if state_of_row is not None:
+        states = tf.gather(states, state_of_row)
     n, d = states.get_shape().as_list()[1:]
     return tf.concat([tf.reshape(states, [-1, n * d]),
                       tf.one_hot(actions, num_actions, dtype=tf.float32)], axis=-1)
@@ -23,11 +26,13 @@ class NNTransition(snt.AbstractModule):
         self._hidden_size = hidden_size
         self._output_init = output_init
 
-    def _build(self, states, actions):
-        """Args: states `[B, N, D]`, actions `[B]`. Returns delta_s `[B, N, D]`."""
+    def _build(self, states, actions, state_of_row=None):
+        """Args: states `[B, N, D]`, actions `[B]` (or `state_of_row`, as `_inputs`).
+        Returns delta_s `[B, N, D]`."""
         n, d = states.get_shape().as_list()[1:]
         mlp = MLP(self._hidden_size, NN_HIDDEN_LAYERS, n * d, self._output_init, name="mlp")
-        return tf.reshape(mlp(_inputs(states, actions, self._num_actions)), [-1, n, d])
+        inputs = _inputs(states, actions, self._num_actions, state_of_row)
+        return tf.reshape(mlp(inputs), [-1, n, d])
 
 
 class NNReward(snt.AbstractModule):
@@ -39,7 +44,9 @@ class NNReward(snt.AbstractModule):
         self._hidden_size = hidden_size
         self._output_init = output_init
 
-    def _build(self, states, actions):
-        """Args: states `[B, N, D]`, actions `[B]`. Returns the reward `[B]`."""
+    def _build(self, states, actions, state_of_row=None):
+        """Args: states `[B, N, D]`, actions `[B]` (or `state_of_row`, as `_inputs`).
+        Returns the reward `[B]`."""
         mlp = MLP(self._hidden_size, NN_HIDDEN_LAYERS, 1, self._output_init, name="mlp")
-        return tf.squeeze(mlp(_inputs(states, actions, self._num_actions)), axis=-1)
+        inputs = _inputs(states, actions, self._num_actions, state_of_row)
+        return tf.squeeze(mlp(inputs), axis=-1)
