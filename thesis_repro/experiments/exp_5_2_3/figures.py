@@ -22,6 +22,7 @@ KIND_LABELS = {"gnn": "GNN", "nn": "object-oriented NN"}
 TERM_STYLES = {"total": ("black", "total (Eq 5.3)"), "positive": ("tab:blue", "positive"),
                "hinge": ("tab:green", "hinge"), "reward": ("tab:red", "reward")}
 SLOT_COLOURS = ("tab:orange", "tab:purple", "tab:cyan", "tab:olive", "tab:pink")
+MIN_SPAN = 1.0  # Fig 6.14b's axes span at least this much of the latent space
 
 
 def _stored(out_dir, kind):
@@ -51,7 +52,7 @@ def draw_example(out_dir, kind, path):
         axes[1].set_ylabel("dimension 2")
         axes[1].legend(fontsize=8)
         axes[1].set_title("b) its state as a fully connected graph (node features)")
-        axes[1].margins(0.4)
+        _at_least_one_unit(axes[1], slots)
     else:
         vector = slots.reshape(-1)
         axes[1].bar(np.arange(1, len(vector) + 1), vector,
@@ -66,6 +67,15 @@ def draw_example(out_dir, kind, path):
     fig.tight_layout()
     fig.savefig(path, dpi=90)
     plt.close(fig)
+
+
+def _at_least_one_unit(axes, points):
+    """Square limits around `points` `[n, 2]`, spanning at least one latent unit (the
+    margin of Eq 4.6), so that nodes within rounding of each other are drawn as one."""
+    centre = (points.max(axis=0) + points.min(axis=0)) / 2
+    half = max(MIN_SPAN, 1.8 * np.ptp(points, axis=0).max()) / 2
+    axes.set_xlim(centre[0] - half, centre[0] + half)
+    axes.set_ylim(centre[1] - half, centre[1] + half)
 
 
 def draw_curves(out_dir, kind, path):
