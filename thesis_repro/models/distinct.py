@@ -3,8 +3,10 @@
 Environment 2 has one image per cell (25 in all), so a batch of 128 transitions holds
 about 25 distinct images and about 66 distinct (image, action) pairs. A model that is a
 function of its row alone gives equal rows equal results, so the encoder can run once
-per distinct image and the transition and reward models once per distinct pair, and
-`tf.gather` spreads the results back over the batch. The loss is the same function of
+per distinct image and the transition and reward models once per distinct pair (the
+GNN's messages of Eq 4.3, which do not depend on the action, once per distinct image),
+and `tf.gather` spreads the results back over the batch. The extractor's BatchNorm still
+takes its statistics over every image of the batch. The loss is the same function of
 the weights, and so is its gradient: the gradient of a gather sums over the rows that
 share a result, as the rows' own gradients would be summed into the weights. Only the
 rounding differs.
