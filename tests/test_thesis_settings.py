@@ -1,7 +1,7 @@
 """Tier 2: the cheapest units of each stored experiment, rerun at thesis settings with the
 stored seed, against the committed `results/<id>/` (not the quick numbers).
 
-Units, about four minutes in all:
+Units, about five and a half minutes in all:
 - 5.2.1 `fixed_3x3_no_rooms` and `fixed_3x3_2_rooms`: Tables 5.1 and 5.2 as they stand (60
   episodes, 100 epochs, H = 128), GNN and NN. They cover the data, both model kinds,
   training, checkpoints and every score 5.2.1 reports, in 45 s; the random-maze and 5x5
@@ -9,11 +9,16 @@ Units, about four minutes in all:
 - 5.2.2 `3x3_2_rooms`: the three DQNs of Table 5.3 on the Fig 5.5 two-room maze, with the
   committed fixed- and random-maze models of 5.2.1 (five DQNs, 60 s): the DQN, both
   worlds, value iteration and the scores against V*.
-- 5.2.3 `seed_1/nn`, its first 3 of 100 epochs (Table 5.4 otherwise as it stands; 10 s):
-  Environment 2's data, the object extractor and encoder, Eq 4.6 and 4.7 and their
-  training, against the per-epoch losses the stored `curves.json` holds. A whole 5.2.3
-  model takes 4-7 minutes. Three epochs, like tier 1's quick runs, stay within tier 1's
-  tolerance on any machine (measured there: 1e-8).
+- 5.2.3 `seed_1/nn`, the whole model at thesis settings (Table 5.4, 100 epochs; about 80 s
+  since a batch is computed on its distinct rows), and the 5.2.4 DQN of Table 5.5 planning
+  in that fresh model (10 s): Environment 2's data, the object extractor and encoder,
+  Eq 4.6 and 4.7 and their training, the latent and encoded worlds, the DQN and every
+  score of both experiments, against the stored metrics, curves, histories and maps of
+  the unit. Its first 3 epochs are compared on any machine: like tier 1's quick runs,
+  they stay within tier 1's tolerance across machines (measured there: 1e-8). The whole
+  model only where the machine rounds like the one that made the results (below); across
+  machines 100 epochs of Adam on a converged contrastive loss carry rounding anywhere, and
+  no cross-machine rule for latent models has been measured.
 - E `cswm`, its first epoch of 100 (about a minute and a half with its 50,000 samples):
   the 2D shapes data, K = 5 slots, per-object actions and C-SWM's loss at batch 1024,
   against the stored `curves.json` in the same way.
@@ -184,14 +189,60 @@ def check_first_epochs(experiment, unit, curves, epochs):
             experiment, unit, epochs, Bitwise.name, wrong[:5], COMMAND % experiment)
 
 
-def test_the_first_epochs_of_a_5_2_3_model_match_the_committed_curves(tmp_path):
-    from thesis_repro.experiments import exp_5_2_3
-    config = exp_5_2_3.Config()
-    short = dataclasses.replace(config, latent=dataclasses.replace(config.latent,
-                                                                   epochs=LATENT_EPOCHS))
-    job = exp_5_2_3.ModelJob(kind="nn", seed=1, config=short, **_job_folders(tmp_path))
-    check_first_epochs("5.2.3", "seed_1/nn", exp_5_2_3.train_and_analyse(job)["curves"],
+LATENT_UNIT = "seed_1/nn"  # the cheapest 5.2.3 model and the 5.2.4 DQN that plans in it
+
+
+@pytest.fixture(scope="module")
+def latent_fresh(tmp_path_factory):
+    """5.2.3's `LATENT_UNIT` at thesis settings, run by the driver, and 5.2.4's DQN
+    planning in that fresh model (the driver takes only whole 5.2.3 runs as inputs):
+    `{experiment: {file: its data}}`."""
+    from thesis_repro.experiments import exp_5_2_4
+    root = tmp_path_factory.mktemp("latent")
+    assert run_experiments.main(["--experiment", "5.2.3", "--only", LATENT_UNIT,
+                                 "--out", str(root)]) == 0
+    fresh = {"5.2.3": {}}
+    for name in ("metrics.json", "curves.json"):
+        with open(os.path.join(str(root), "5.2.3", name)) as handle:
+            fresh["5.2.3"][name] = json.load(handle)
+    job = exp_5_2_4.AgentJob(kind="nn", seed=1, config=exp_5_2_4.Config(),
+                             model_dir=str(root / "5.2.3"), out_dir=str(root / "5.2.4"),
+                             started=time.time())
+    planned = exp_5_2_4.plan_and_score(job)
+    fresh["5.2.4"] = {name: {LATENT_UNIT: planned[part]} for name, part in (
+        ("metrics.json", "scores"), ("histories.json", "history"), ("maps.json", "maps"))}
+    return fresh
+
+
+def _of_unit(leaves_of_file):
+    return {key: value for key, value in leaves_of_file.items()
+            if key.startswith(LATENT_UNIT + "/")}
+
+
+def test_the_first_epochs_of_a_5_2_3_model_match_the_committed_curves(latent_fresh):
+    curves = latent_fresh["5.2.3"]["curves.json"][LATENT_UNIT]
+    check_first_epochs("5.2.3", LATENT_UNIT,
+                       {term: values[:LATENT_EPOCHS] for term, values in curves.items()},
                        LATENT_EPOCHS)
+
+
+@pytest.mark.parametrize("experiment", ["5.2.3", "5.2.4"])
+def test_a_whole_latent_model_and_its_dqn_match_the_committed_results(latent_fresh,
+                                                                      experiment):
+    from thesis_repro.models import numerics
+    if _stored_fingerprint(experiment) != numerics.fingerprint():
+        pytest.skip("this machine rounds unlike the one that made results/%s; 100 epochs "
+                    "of Adam on a converged contrastive loss carry rounding anywhere, so "
+                    "only the first epochs are compared here" % experiment)
+    for name, data in latent_fresh[experiment].items():
+        stored = _of_unit(read_leaves(os.path.join(STORED, experiment, name)))
+        fresh = _of_unit(dict(leaves(data)))
+        assert len(fresh) > 10 and fresh.keys() == stored.keys(), name
+        wrong = mismatches(fresh, stored, Bitwise())
+        assert not wrong, "experiment %s, unit %s, %s: %d numbers differ from the " \
+            "committed results (%s): %s; regenerate them with: %s" % (
+                experiment, LATENT_UNIT, name, len(wrong), Bitwise.name, wrong[:5],
+                COMMAND % experiment)
 
 
 def test_the_first_epoch_of_an_e_model_matches_the_committed_curves(tmp_path):
