@@ -115,7 +115,7 @@ def chosen_units(args, ids, module, config, seed):
 def input_folders(args, module, made_now, targets, seed):
     """Each REQUIRES id -> its results folder: made earlier in this run, or finished before
     (then checked now for presence, seed and mode)."""
-    from thesis_repro.experiments import common
+    from thesis_repro.experiments.common import run_records
     inputs = {}
     for needed in module.REQUIRES:
         if needed in made_now:
@@ -123,7 +123,7 @@ def input_folders(args, module, made_now, targets, seed):
             continue
         inputs[needed] = os.path.join(args.inputs or results_root(args), needed)
         if not args.plot_only:
-            common.check_input_run(needed, inputs[needed], seed, args.quick)
+            run_records.check_input_run(needed, inputs[needed], seed, args.quick)
     return inputs
 
 
@@ -151,6 +151,7 @@ def plan(args, ids, skip_finished=False):
     """
     from thesis_repro import configs
     from thesis_repro.experiments import common, load
+    from thesis_repro.experiments.common import output_folders
     from thesis_repro.experiments.seeds import finished
     modules = {i: load(i) for i in ids}
     run_configs = {i: run_config(modules[i], args.quick) for i in ids}
@@ -163,7 +164,7 @@ def plan(args, ids, skip_finished=False):
         if skip_finished and finished(targets[i], seed, args.quick, run_configs[i]):
             continue
         if not args.plot_only:
-            common.check_target(targets[i], args.overwrite)
+            output_folders.check_target(targets[i], args.overwrite)
         inputs = input_folders(args, module, ids[:position], targets, seed)
         context = common.RunContext(
             experiment_id=i, config=run_configs[i],
@@ -177,19 +178,20 @@ def plan(args, ids, skip_finished=False):
 
 def manifest(context):
     """What makes two runs the same run, so that one may resume the other."""
-    from thesis_repro.experiments import common
+    from thesis_repro.experiments.common import json_files
     return {"experiment": context.experiment_id, "seed": context.seed, "quick": context.quick,
-            "only": list(context.only), "config": common.to_jsonable(context.config),
+            "only": list(context.only), "config": json_files.to_jsonable(context.config),
             "inputs": {n: os.path.abspath(p) for n, p in context.inputs.items()}}
 
 
 def redraw(module, context):
     from thesis_repro.experiments import common
-    record = common.read_json(os.path.join(context.out_dir, "run.json"))
+    from thesis_repro.experiments.common import json_files, output_folders
+    record = json_files.read_json(os.path.join(context.out_dir, "run.json"))
     if record.get("only"):
         raise common.UsageError("%s holds a partial run (--only %s) and has no figures to "
                                 "redraw" % (context.out_dir, ",".join(record["only"])))
-    with common.staged_copy(context.out_dir) as copy:
+    with output_folders.staged_copy(context.out_dir) as copy:
         try:
             module.plot(copy)
         except common.StoredFileError as error:  # name the stored file, not its copy
@@ -203,15 +205,15 @@ def redraw(module, context):
 
 
 def execute(args, contexts):
-    from thesis_repro.experiments import common
+    from thesis_repro.experiments.common import output_folders, run_records
     from thesis_repro.models import numerics
-    common.git_revision()  # the revision of the code this run loaded,
+    run_records.git_revision()  # the revision of the code this run loaded,
     numerics.fingerprint()  # and how this machine rounds, both asked once before any work
     for module, context in contexts:
         if args.plot_only:
             redraw(module, context)
             continue
-        with common.staged_output(context.out_dir, manifest(context), context.log,
+        with output_folders.staged_output(context.out_dir, manifest(context), context.log,
                                   resume=not args.no_resume) as staging:
             module.run(dataclasses.replace(context, out_dir=staging))
         context.log("results of %s in %s" % (context.experiment_id, context.out_dir))

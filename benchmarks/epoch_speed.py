@@ -21,9 +21,10 @@ import tensorflow as tf
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 from thesis_repro import configs  # noqa: E402
-from thesis_repro.experiments import common  # noqa: E402
+from thesis_repro.experiments.common import json_files, run_records  # noqa: E402
 from thesis_repro.envs import LAYOUTS  # noqa: E402
-from thesis_repro.experiments.exp_5_2_1 import make_buffers, new_model  # noqa: E402
+from thesis_repro.experiments.exp_5_2_1 import make_buffers  # noqa: E402
+from thesis_repro.experiments.maze_models import new_model  # noqa: E402
 from thesis_repro.models import KINDS, layers, mlp  # noqa: E402
 
 THESIS_SECONDS = {  # Sec 6.1, NVIDIA Quadro P1000 laptop GPU, per epoch
@@ -152,12 +153,12 @@ def main():
                 print("5x5 gnn transition, %s: %.3f s/epoch" % (name, row["seconds_per_epoch"]),
                       flush=True)
     os.makedirs(OUT, exist_ok=True)
-    record = common.run_record("benchmark", None, configs.THESIS_SEED, quick=False,
+    record = run_records.run_record("benchmark", None, configs.THESIS_SEED, quick=False,
                                rows=rows, gnn_5x5_transition_step_profile=profile,
                                gnn_5x5_transition_by_layers=layer_rows,
                                target_5x5_gnn_transition_seconds=TARGET_5X5_GNN_TRANSITION,
                                cpu_count=os.cpu_count())
-    common.write_json(os.path.join(OUT, "epoch_speed.json"), record)
+    json_files.write_json(os.path.join(OUT, "epoch_speed.json"), record)
     with open(os.path.join(OUT, "epoch_speed.md"), "w") as md:
         md.write("| maze | model | trained part | samples | s/epoch here, median (fastest) "
                  "| thesis s/epoch (GPU) |\n|---|---|---|---|---|---|\n")

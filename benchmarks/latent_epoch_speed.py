@@ -21,7 +21,8 @@ import numpy as np
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 from thesis_repro import configs  # noqa: E402
 from thesis_repro.envs.minigrid import TILE, MiniGridMaze  # noqa: E402
-from thesis_repro.experiments import common, exp_5_2_3  # noqa: E402
+from thesis_repro.experiments import exp_5_2_3  # noqa: E402
+from thesis_repro.experiments.common import json_files, run_records  # noqa: E402
 from thesis_repro.models import KINDS  # noqa: E402
 from thesis_repro.models.distinct import distinct_batch  # noqa: E402
 from thesis_repro.models.latent import LatentWorldModel  # noqa: E402
@@ -72,10 +73,10 @@ def main():
         rows[kind] = time_kind(kind, env, data)
         print(kind, rows[kind], flush=True)
     os.makedirs(OUT, exist_ok=True)
-    record = common.run_record("benchmark", None, configs.THESIS_SEED, quick=False,
+    record = run_records.run_record("benchmark", None, configs.THESIS_SEED, quick=False,
                                samples=len(data["actions"]), per_batch=counts,
                                seconds=rows, cpu_count=os.cpu_count())
-    common.write_json(os.path.join(OUT, "latent_epoch_speed.json"), record)
+    json_files.write_json(os.path.join(OUT, "latent_epoch_speed.json"), record)
     with open(os.path.join(OUT, "latent_epoch_speed.md"), "w") as md:
         md.write("5.2.3 at thesis settings (Table 5.4), seed 1's %d transitions, one process "
                  "alone. A batch of %d holds on average %.1f distinct images of z_t, %.1f of "

@@ -29,7 +29,8 @@ from thesis_repro import configs  # noqa: E402
 from thesis_repro.envs import LAYOUTS, Maze  # noqa: E402
 from thesis_repro.envs.experience import gather  # noqa: E402
 from thesis_repro.envs.shapes import TILE  # noqa: E402
-from thesis_repro.experiments import common, exp_5_2_1, exp_appendix_e  # noqa: E402
+from thesis_repro.experiments import exp_appendix_e, maze_models  # noqa: E402
+from thesis_repro.experiments.common import json_files, run_records  # noqa: E402
 from thesis_repro.models import latent  # noqa: E402
 from thesis_repro.models.latent import LatentWorldModel  # noqa: E402
 
@@ -81,7 +82,7 @@ def gnn_step():
     training = configs.MODEL_TRAINING[5]
     data = gather(lambda episode: Maze(**layout), 3, np.random.RandomState(0))
     batch = np.arange(training.batch_size)
-    model = exp_5_2_1.new_model(layout=layout, kind="gnn", training=training, seed=0)
+    model = maze_models.new_model(layout=layout, kind="gnn", training=training, seed=0)
     feed = model._feed(data, batch)
     return model, lambda: model.session.run(model.train_ops["transition"], feed)
 
@@ -130,13 +131,13 @@ def main(argv=None):
                      "ratio_of_medians": float(np.median([r[0] for r in values])
                                                / np.median([r[1] for r in values]))}
               for name, values in rows.items()}
-    record.update(rounds=args.rounds, cpu=common.cpu(), git_revision=common.git_revision(),
-                  packages=common.package_versions(),
+    record.update(rounds=args.rounds, cpu=run_records.cpu(), git_revision=run_records.git_revision(),
+                  packages=run_records.package_versions(),
                   peer_torch=subprocess.check_output(
                       [args.peer_python, "-c", "import torch; print(torch.__version__)"]
                   ).decode().strip())
     os.makedirs(OUT, exist_ok=True)
-    common.write_json(os.path.join(OUT, "step_speed.json"), record)
+    json_files.write_json(os.path.join(OUT, "step_speed.json"), record)
     with open(os.path.join(OUT, "step_speed.md"), "w") as md:
         md.write("| step | ours, median ms | peer (PyTorch %s), median ms | ours / peer "
                  "(ratio of medians; per round) |\n|---|---|---|---|\n" % record["peer_torch"])

@@ -11,7 +11,10 @@ import pytest
 import tensorflow as tf
 
 import run_experiments
-from thesis_repro.experiments import IMPLEMENTED, REGISTRY, common, exp_5_2_1, select
+from thesis_repro.experiments import IMPLEMENTED, REGISTRY, common, exp_5_2_1, load, select
+from thesis_repro.experiments.seeds import SWEPT
+from thesis_repro.experiments.common import output_folders, units
+from thesis_repro.progress import Progress
 from thesis_repro.experiments.exp_5_2_1 import figures as figures_5_2_1
 from thesis_repro.experiments.exp_5_2_2 import figures as figures_5_2_2
 from thesis_repro.experiments.exp_5_2_3 import figures as figures_5_2_3
@@ -174,14 +177,17 @@ def test_bad_input_gets_a_clear_message(capsys, tmp_path, argv, message):
     assert os.listdir(str(tmp_path)) == []
 
 
-def test_every_thesis_experiment_is_implemented_and_a_planned_id_is_named(capsys, tmp_path,
-                                                                          monkeypatch):
+def test_every_thesis_experiment_is_implemented_with_the_protocol_the_driver_calls():
     assert list(REGISTRY) == ["5.2.1", "5.2.2", "5.2.3", "5.2.4", "E",  # SPEC section 0
                               "output_init"]  # and the ablation beyond the thesis
     assert select("all") == list(IMPLEMENTED) == list(REGISTRY)
-    monkeypatch.setitem(REGISTRY, "5.2.5", None)  # an id the registry lists as planned
-    err = _refused(capsys, ["--experiment", "5.2.5", "--out", str(tmp_path)])
-    assert "experiment 5.2.5 is not implemented yet; accepted: %s, all" % ACCEPTED in err
+    protocol = ("EXPERIMENT_ID", "REQUIRES", "Config", "quick_config", "unit_names",
+                "check_inputs", "run", "plot")
+    for experiment_id in IMPLEMENTED:
+        module = load(experiment_id)
+        assert module.EXPERIMENT_ID == experiment_id
+        assert [name for name in protocol if not hasattr(module, name)] == []
+        assert hasattr(module, "over_seeds") == (experiment_id in SWEPT)
 
 
 def test_asking_the_driver_loads_no_experiment():
@@ -198,6 +204,20 @@ def test_asking_the_driver_loads_no_experiment():
                             stderr=subprocess.PIPE, universal_newlines=True, check=True)
     assert result.stdout.strip() == "[]"
     assert "unknown experiment '6.1'" in result.stderr
+
+
+@pytest.mark.parametrize("later, earlier", [("exp_5_2_2", "exp_5_2_1"),
+                                            ("exp_5_2_4", "exp_5_2_3")])
+def test_a_later_experiment_reads_stored_models_without_the_earlier_ones_code(later, earlier):
+    code = ("import sys\n"
+            "import thesis_repro.experiments.%s\n"
+            "print(sorted(m for m in sys.modules if m.startswith("
+            "'thesis_repro.experiments.exp')))\n" % later)
+    result = subprocess.run([sys.executable, "-c", code], cwd=ROOT, stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, universal_newlines=True, check=True)
+    loaded = eval(result.stdout.strip().splitlines()[-1])
+    assert "thesis_repro.experiments." + later in loaded
+    assert not [m for m in loaded if m.startswith("thesis_repro.experiments." + earlier)]
 
 
 @pytest.mark.parametrize("make_out, message", [
@@ -226,10 +246,10 @@ def test_a_folder_that_holds_only_its_notes_takes_a_run_without_overwrite(tmp_pa
     target = tmp_path / "output_init"
     target.mkdir()
     (target / "README.md").write_text("claims checked by hand")
-    common.check_target(str(target), overwrite=False)  # notes alone are not results
+    output_folders.check_target(str(target), overwrite=False)  # notes alone are not results
     (target / "run.json").write_text("{}")
     with pytest.raises(common.UsageError, match="already holds results"):
-        common.check_target(str(target), overwrite=False)
+        output_folders.check_target(str(target), overwrite=False)
 
 
 def test_a_failing_run_leaves_no_partial_results(tmp_path, monkeypatch):
@@ -252,7 +272,7 @@ def test_overwriting_replaces_the_results_and_keeps_the_notes(tmp_path):
     target.mkdir()
     (target / "old.json").write_text("{}")
     (target / "README.md").write_text("claims checked by hand")
-    with common.staged_output(str(target), {"run": 1}, common.Progress()) as staging:
+    with output_folders.staged_output(str(target), {"run": 1}, Progress()) as staging:
         with open(os.path.join(staging, "metrics.json"), "w") as handle:
             handle.write("{}")
     assert sorted(os.listdir(str(target))) == ["README.md", "metrics.json"]
@@ -433,7 +453,7 @@ def test_a_run_interrupted_mid_unit_resumes_after_the_unit_s_last_finished_epoch
     assert resumed["cswm"] == whole["cswm"]
     assert _json(tmp_path / "E" / "curves.json")["cswm"] == _json(quick_E / "curves.json")["cswm"]
     assert not any(p.startswith(".staging-") for p in os.listdir(str(tmp_path)))
-    assert not (tmp_path / "E" / common.UNITS).exists()
+    assert not (tmp_path / "E" / units.UNITS).exists()
 
 
 def _driver(argv):

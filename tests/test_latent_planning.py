@@ -5,8 +5,10 @@ import pytest
 
 from thesis_repro.envs.minigrid import GOAL, START, MiniGridMaze
 from thesis_repro.experiments import exp_5_2_4
+from thesis_repro.experiments.latent_models import StoredLatentModels
 from thesis_repro.planning import EncodedWorld, LatentWorld, Replayed, value_iteration
 from thesis_repro.planning.evaluation import every_start, greedy_path, optimal_return
+from thesis_repro.progress import Progress
 
 GAMMA = 0.99  # Table 5.5
 
@@ -96,10 +98,10 @@ def test_exact_values_of_environment_2_on_hand_checked_cells(maze):
 
 def test_the_greedy_rollout_stops_at_the_goal_or_at_the_cap(maze):
     world = EncodedWorld(maze, CellEncoder(maze))
-    path, reached = greedy_path(TowardsTheGoal(), world, cap=50)
-    assert reached and len(path) - 1 == 8 and path[-1] == list(GOAL)
-    path, reached = greedy_path(Always(0), world, cap=7)  # left: stuck on (0, 0)
-    assert not reached and len(path) == 8 and path == [list(START)] * 8
+    path = greedy_path(TowardsTheGoal(), world, cap=50)
+    assert path.ended and path.steps == 8 and path.positions[-1] == list(GOAL)
+    path = greedy_path(Always(0), world, cap=7)  # left: stuck on (0, 0)
+    assert not path.ended and path.steps == 7 and path.positions == [list(START)] * 8
 
 
 def test_scores_from_every_start_cell(maze):
@@ -154,7 +156,8 @@ def test_one_seed_gives_identical_numbers(quick_5_2_3, tmp_path):
     def run_once(out):
         (out / "tensorboard").mkdir(parents=True)
         return exp_5_2_4.AgentJob(kind="nn", seed=1, config=exp_5_2_4.quick_config(),
-                                  model_dir=str(quick_5_2_3), out_dir=str(out), started=0.0)()
+                                  models=StoredLatentModels.read(str(quick_5_2_3)),
+                                  out_dir=str(out), log=Progress())()
     first, second = run_once(tmp_path / "a"), run_once(tmp_path / "b")
     assert first == second
     assert len(first["history"]["true_returns"]) == exp_5_2_4.quick_config().dqn.episodes

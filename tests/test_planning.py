@@ -78,12 +78,13 @@ def test_true_world_steps_like_the_maze_without_its_cap():
 
 def test_learned_world_refuses_a_model_of_another_size():
     model = EnvironmentModel("nn", n_objects=4, node_dim=2, num_actions=4, hidden_size=8,
-                             learning_rates={"transition": 0.0, "reward": 0.0}, seed=0)
+                             learning_rates={"transition": 0.0, "reward": 0.0}, seed=0,
+                             maze_size=3)
     with pytest.raises(ValueError, match="trained on 3x3 mazes with 4 objects.*5x5 maze"):
-        LearnedWorld(Maze(5, obstacles=[(0, 2), (1, 2)]), model, 3, Maze.terminal_threshold)
+        LearnedWorld(Maze(5, obstacles=[(0, 2), (1, 2)]), model, Maze.terminal_threshold)
     with pytest.raises(ValueError, match="4 objects.*with 2 objects"):
-        LearnedWorld(Maze(3), model, 3, Maze.terminal_threshold)
-    world = LearnedWorld(Maze(**LAYOUTS["3x3_2_rooms"]), model, 3, Maze.terminal_threshold)
+        LearnedWorld(Maze(3), model, Maze.terminal_threshold)
+    world = LearnedWorld(Maze(**LAYOUTS["3x3_2_rooms"]), model, Maze.terminal_threshold)
     state, reward, terminal = world.step(1)  # a fresh model predicts no change, reward 0
     np.testing.assert_array_equal(state, Maze(**LAYOUTS["3x3_2_rooms"]).state())
     assert reward == 0.0 and terminal  # 0 is nearer the terminal reward than -1
@@ -116,18 +117,23 @@ def test_a_trained_dqn_finds_the_optimal_path_in_the_true_maze():
     agent = DQNAgent(2 * maze.n_objects, 4, config, seed=0)
     train(agent, TrueWorld(maze), np.random.RandomState(0))
     v_star = value_iteration(maze, config.gamma)
-    scores, values, path = score(agent, TrueWorld(maze), v_star, config.gamma, cap=18)
+    evaluation = score(agent, TrueWorld(maze), TrueWorld(maze), v_star, config.gamma, cap=18)
+    scores, maps = evaluation.scores, evaluation.maps
     assert scores["reaches_target"] and scores["optimal_path"]
     assert scores["path_length"] == scores["shortest_path_length"] == 4
-    assert path[0] == [0, 0] and path[-1] == [2, 2]
+    assert maps["real_path"][0] == [0, 0] and maps["real_path"][-1] == [2, 2]
+    assert maps["imagined_path"] == maps["real_path"]  # it learned in the true maze
+    assert maps["v_star"][0][0] == pytest.approx(v_star[0, 0])
     assert scores["value_mae"] < 0.5
 
 
 def test_unseen_mazes_are_new_solvable_and_distinct(quick_5_2_1):
-    from thesis_repro.experiments import exp_5_2_1, exp_5_2_2
-    seen = exp_5_2_1.training_configurations(str(quick_5_2_1), "random_3x3_2_rooms")
+    from thesis_repro.experiments import exp_5_2_2
+    from thesis_repro.experiments.maze_models import StoredModels
+    models = StoredModels.read(str(quick_5_2_1))
+    seen = models.training_configurations("random_3x3_2_rooms")
     assert len(seen) >= 3  # the quick run's 4 training episodes
-    mazes = exp_5_2_2.unseen_layouts(str(quick_5_2_1), "3x3_2_rooms", 15, seed=1)
+    mazes = exp_5_2_2.unseen_layouts(models, "3x3_2_rooms", 15, seed=1)
     keys = [(frozenset(m["obstacles"]), m["start"], m["target"]) for m in mazes]
     assert len(set(keys)) == 15 and not set(keys) & seen
     for maze in mazes:

@@ -9,6 +9,7 @@ import pytest
 import run_experiments
 from conftest import SWEEP
 from thesis_repro.experiments import common, exp_5_2_1, exp_5_2_2, exp_output_init, seeds
+from thesis_repro.experiments.common.json_files import to_jsonable, write_json
 
 
 def _json(path):
@@ -41,10 +42,10 @@ def test_bad_sweeps_are_refused_before_any_work(capsys, tmp_path, argv, message)
 def _seed_run(root, experiment, seed, metrics, config, finished=True):
     folder = root / seeds.FOLDER / ("seed_%d" % seed) / experiment
     folder.mkdir(parents=True)
-    common.write_json(str(folder / "metrics.json"), metrics)
+    write_json(str(folder / "metrics.json"), metrics)
     if finished:  # an unfinished seed has no run.json (its folder is still a staging one)
-        common.write_json(str(folder / "run.json"), {
-            "seed": seed, "quick": True, "config": common.to_jsonable(config), "only": [],
+        write_json(str(folder / "run.json"), {
+            "seed": seed, "quick": True, "config": to_jsonable(config), "only": [],
             "git_revision": "abc"})
 
 
@@ -145,9 +146,10 @@ def test_the_ablation_changes_the_models_and_nothing_else(quick_output_init, qui
     for setting, kinds in ablation["models"].items():  # other models: other scores
         for kind, scores in kinds.items():
             assert scores["test_set"] != models[setting][kind]["test_set"]
-    record = _json(quick_output_init / exp_output_init.MODELS / "run.json")
-    assert {t["output_init"] for t in record["config"]["training"].values()} == {
+    record = _json(quick_output_init / "run.json")
+    assert {t["output_init"] for t in record["config"]["models"]["training"].values()} == {
         "truncated_normal"}
+    assert not (quick_output_init / exp_output_init.MODELS / "run.json").exists()
 
 
 def test_the_ablation_summary_reads_the_models_and_the_unseen_mazes_of_each_seed():

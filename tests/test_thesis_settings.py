@@ -45,12 +45,12 @@ data or training moves the unconverged MSEs, the shares or the value errors by f
 import dataclasses
 import json
 import os
-import time
 
 import pytest
 
 import run_experiments
 from comparison import Bitwise, Rules, leaves, mismatches, read_leaves
+from thesis_repro.progress import Progress
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 STORED = os.path.join(ROOT, "results")
@@ -175,7 +175,7 @@ E_EPOCHS = 1  # of 100; an epoch at thesis settings is about a minute on two cor
 def _job_folders(tmp_path):
     for sub in ("latents", "checkpoints", "tensorboard"):
         (tmp_path / sub).mkdir()
-    return dict(out_dir=str(tmp_path), resume_dir=str(tmp_path / "resume"), started=time.time())
+    return dict(out_dir=str(tmp_path), resume_dir=str(tmp_path / "resume"), log=Progress())
 
 
 def check_first_epochs(experiment, unit, curves, epochs):
@@ -205,9 +205,10 @@ def latent_fresh(tmp_path_factory):
     for name in ("metrics.json", "curves.json"):
         with open(os.path.join(str(root), "5.2.3", name)) as handle:
             fresh["5.2.3"][name] = json.load(handle)
+    from thesis_repro.experiments.latent_models import StoredLatentModels
     job = exp_5_2_4.AgentJob(kind="nn", seed=1, config=exp_5_2_4.Config(),
-                             model_dir=str(root / "5.2.3"), out_dir=str(root / "5.2.4"),
-                             started=time.time())
+                             models=StoredLatentModels.read(str(root / "5.2.3")),
+                             out_dir=str(root / "5.2.4"), log=Progress())
     planned = exp_5_2_4.plan_and_score(job)
     fresh["5.2.4"] = {name: {LATENT_UNIT: planned[part]} for name, part in (
         ("metrics.json", "scores"), ("histories.json", "history"), ("maps.json", "maps"))}

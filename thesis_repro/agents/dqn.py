@@ -1,7 +1,10 @@
-"""DQN with experience replay and a target network (Algorithm 4, Fig 5.4, Table 5.3).
+"""DQN with experience replay and a target network (Algorithm 4, Fig 5.4).
 
-The agent learns in a `World` (`planning.worlds`): the true maze or a learned
-environment model; it only ever sees states, rewards and terminal flags.
+One agent for both halves of the thesis: Sec 5.2.2 (Table 5.3) on the object positions
+of Environment 1, and Sec 5.2.4 (Table 5.5) on the latent slots of Environment 2. It
+learns in a `World` (`planning.worlds`): the true grid or a learned model standing in
+for it; it only ever sees states, rewards and terminal flags, and keeps the transitions
+it is handed in its own replay buffer (`observe`).
 """
 import time
 
@@ -112,6 +115,14 @@ class DQNAgent(object):
             return int(rng.randint(self.num_actions))
         return int(np.argmax(self.q_values(state[None])[0]))
 
+    def observe(self, state, action, reward, next_state, terminal):
+        """Keep one transition in the replay buffer (Algorithm 4)."""
+        self.replay.add(state, action, reward, next_state, terminal)
+
+    def ready(self):
+        """Whether the replay buffer holds a batch to learn from."""
+        return len(self.replay) >= self.config.batch_size
+
     def update(self, rng):
         """One gradient step on a replay batch; copies to the target network on schedule."""
         states, actions, rewards, next_states, terminals = self.replay.sample(
@@ -152,9 +163,9 @@ def _train(agent, world, rng, log, label, scalars):
             action = agent.act(state, epsilon, rng)
             next_state, reward, terminal = world.step(action)
             next_state = world.vector(next_state)
-            agent.replay.add(state, action, reward, next_state, terminal)
+            agent.observe(state, action, reward, next_state, terminal)
             total += reward
-            if len(agent.replay) >= config.batch_size:
+            if agent.ready():
                 losses.append(agent.update(rng))
             state = next_state
             if terminal:

@@ -1,3 +1,12 @@
-"""Environment 1 (the grid maze), its state encodings and experience gathering."""
+"""The environments and what is gathered from them.
+
+  maze.py        Environment 1 (Sec 5.1): the grid maze of object positions, Fig 5.5's layouts
+  minigrid.py    Environment 2 (Sec 5.2.3): MiniGrid's 5x5 room, seen as pixels
+  shapes.py      C-SWM's 2D shapes (Appendix E)
+  encoding.py    graph and vector encodings of a state (Fig 4.1)
+  experience.py  random-policy experience buffers of any of them (Algorithm 5)
+
+The package names Environment 1's most used parts; import the others from their module.
+"""
 from thesis_repro.envs.maze import (ACTION_NAMES, LAYOUTS, NUM_ACTIONS, Maze,
                                     random_layout, step_cap)

@@ -1,14 +1,28 @@
 """The thesis experiments, by section id; a module is imported only when it runs.
 
-Each experiment module exposes `EXPERIMENT_ID`, `REQUIRES` (the ids whose finished
-results it reads), `Config` (a frozen dataclass mirroring the thesis tables),
-`quick_config()`, `unit_names(config, seed)` (what `--only` may name), `check_inputs(context)`,
-`run(context)` (a `common.RunContext`) and `plot(out_dir)`.
+The driver (`run_experiments.py`) and the seed sweep (`seeds.py`) call exactly this of an
+experiment module:
+
+  EXPERIMENT_ID                the id, e.g. "5.2.1"
+  REQUIRES                     the ids whose finished results it reads
+  Config                       a frozen dataclass mirroring the thesis tables; `Config()`
+                               is the thesis settings
+  quick_config()               the same code at tiny sizes (`--quick`)
+  unit_names(config, seed)     what `--only` may name
+  check_inputs(context)        refuse missing or unfit inputs before any work
+  run(context)                 the run, into `context.out_dir` (a `common.RunContext`)
+  plot(out_dir)                every figure, from the stored data in `out_dir`
+  over_seeds(per_seed, samples, seed)
+                               only the ids of `seeds.SWEPT`: each summarised number over
+                               the seeds' `metrics.json` (`statistics.over_seeds`)
+
+Beside them live the stored-model readers that later experiments use without loading an
+earlier one's runnable code: `maze_models` (5.2.1's, for 5.2.2 and the ablation) and
+`latent_models` (5.2.3's, for 5.2.4).
 """
 import importlib
 
-# Every experiment id of the thesis (Ch 5, App E) and of our ablation -> the module that
-# runs it, None while planned.
+# Every experiment id of the thesis (Ch 5, App E) and of our ablation -> the module that runs it.
 REGISTRY = {
     "5.2.1": "thesis_repro.experiments.exp_5_2_1",
     "5.2.2": "thesis_repro.experiments.exp_5_2_2",
@@ -17,11 +31,11 @@ REGISTRY = {
     "E": "thesis_repro.experiments.exp_appendix_e",
     "output_init": "thesis_repro.experiments.exp_output_init",  # beyond the thesis: ablation
 }
-IMPLEMENTED = tuple(i for i, module in REGISTRY.items() if module is not None)
+IMPLEMENTED = tuple(REGISTRY)
 
 
 def load(experiment_id):
-    """The module of an implemented experiment id (imported now, not before)."""
+    """The module of an experiment id (imported now, not before)."""
     return importlib.import_module(REGISTRY[experiment_id])
 
 
@@ -39,7 +53,4 @@ def select(experiment_id):
     if chosen:
         return chosen
     accepted = ", ".join(list(IMPLEMENTED) + ["all", "a prefix such as 5.2"])
-    if experiment_id in REGISTRY:
-        raise KeyError("experiment %s is not implemented yet; accepted: %s"
-                       % (experiment_id, accepted))
     raise KeyError("unknown experiment %r; accepted: %s" % (experiment_id, accepted))

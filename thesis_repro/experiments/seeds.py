@@ -17,6 +17,7 @@ on at its first unfinished seed (and inside it at its first unfinished unit).
 import os
 
 from thesis_repro.experiments import common
+from thesis_repro.experiments.common.json_files import read_json, to_jsonable, write_json
 
 # One seed per run; 5.2.3, 5.2.4 and E run their seeds themselves or have one.
 SWEPT = ("5.2.1", "5.2.2", "output_init")
@@ -58,9 +59,9 @@ def finished(out_dir, seed, quick, config):
     record_path = os.path.join(out_dir, "run.json")
     if not os.path.isfile(record_path):
         return None
-    record = common.read_json(record_path)
+    record = read_json(record_path)
     if (record.get("seed"), record.get("quick"), record.get("config"), record.get("only")) != (
-            seed, quick, common.to_jsonable(config), []):
+            seed, quick, to_jsonable(config), []):
         raise common.UsageError(
             "%s holds a run of other settings (seed %s, %s, or another config); pass "
             "--overwrite to run the sweep again, or move that folder away" % (
@@ -76,7 +77,7 @@ def summary(module, root, seeds, quick, config):
     folders = {s: os.path.join(seed_root(root, s), module.EXPERIMENT_ID) for s in seeds}
     records = {s: finished(folders[s], s, quick, config) for s in seeds}
     done = [s for s in seeds if records[s]]
-    metrics = {s: common.read_json(os.path.join(folders[s], "metrics.json")) for s in done}
+    metrics = {s: read_json(os.path.join(folders[s], "metrics.json")) for s in done}
     return {
         "experiment": module.EXPERIMENT_ID, "quick": quick,
         "seeds_requested": list(seeds), "seeds_finished": done,
@@ -92,7 +93,7 @@ def summary(module, root, seeds, quick, config):
 def write_summary(root, data):
     """`summary_<id>.json` and `.md` under `root/seeds/`."""
     base = os.path.join(root, FOLDER, "summary_" + data["experiment"])
-    common.write_json(base + ".json", data)
+    write_json(base + ".json", data)
     with open(base + ".md.partial", "w") as handle:
         handle.write(summary_table(data, os.path.basename(base) + ".json"))
     os.replace(base + ".md.partial", base + ".md")

@@ -1,4 +1,25 @@
-"""Environment models: GNN and NN transition and reward models, and their training."""
+"""Environment models: GNN and NN transition and reward models, their encoders and training.
+
+Building blocks (Ch 4):
+  mlp.py, layers.py    the one MLP factory of Fig 4.2, 4.3 and its Linear and LayerNorm
+  gnn.py, nn.py        GNN (Eq 4.3-4.5, graph_nets blocks) and NN (Fig 4.3) models
+  actions.py           where the action enters a GNN node
+  losses.py            the MSE losses of Eq 4.1, 4.2
+  contrastive.py       the contrastive loss of Eq 4.6 (the thesis's and C-SWM's variant)
+  encoder.py           object extractor and object encoder (Fig 5.6, 5.7)
+Trained models:
+  training.py          EnvironmentModel: Environment 1's models, trained on given states
+  latent.py            LatentWorldModel: encoder + GNN/NN on slots, trained on Eq 5.3
+  distinct.py          a batch's distinct images and (image, action) pairs, computed once
+  checkpoints.py       checkpoints restored only when they fit the model
+Scores:
+  evaluation.py        beyond MSE: agent/static split, rounding accuracy
+  ranking.py           Hits@1 and MRR (C-SWM's eval.py)
+  representation.py    slots against true cells: affine R^2, variance shares, clusters
+  numerics.py          a fingerprint of how this machine rounds (run records)
+
+This file gives `make_models(kind, ...)` and `KINDS`, the two model kinds compared.
+"""
 import tensorflow as tf
 
 tf.compat.v1.logging.set_verbosity(tf.compat.v1.logging.ERROR)  # TF 1.15 deprecation notes

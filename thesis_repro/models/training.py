@@ -6,7 +6,6 @@ a transition model and a reward model of one kind, an Adam optimiser for each, a
 """
 import time
 
-import numpy as np
 import tensorflow as tf
 
 from thesis_repro.models import make_models
@@ -32,11 +31,14 @@ class EnvironmentModel(Checkpointed):
       seed: graph-level TF seed (initial weights).
       action_nodes: where the GNN puts the action (`models.actions.ACTION_NODES`).
       output_init: how the MLPs' output layers start (`mlp.OUTPUT_INITS`; Fig 4.2: zeros).
+      maze_size: the side of the mazes whose states it learns, or None for other data; a
+        `planning.LearnedWorld` stands in only for a maze of this size.
     """
 
     def __init__(self, kind, n_objects, node_dim, num_actions, hidden_size, learning_rates,
-                 seed, action_nodes="agent", output_init="zeros"):
+                 seed, action_nodes="agent", output_init="zeros", maze_size=None):
         self.kind, self.n_objects, self.node_dim = kind, n_objects, node_dim
+        self.maze_size = maze_size
         self.graph = tf.Graph()
         with self.graph.as_default():
             tf.set_random_seed(seed)

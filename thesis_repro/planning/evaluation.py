@@ -1,4 +1,7 @@
 """How good a trained DQN is in a grid, against the exact values (beyond the thesis)."""
+import dataclasses
+from typing import Any, Mapping, Sequence
+
 import numpy as np
 
 from thesis_repro.planning.value_iteration import optimal_q, shortest_path_lengths
@@ -26,35 +29,51 @@ def map_record(maze, values, v_star, real_path, imagined_path):
             "target": list(maze.target)}
 
 
+@dataclasses.dataclass(frozen=True)
+class Path:
+    """A greedy path: the positions visited and whether the world said the episode ended."""
+    positions: Sequence[Any]  # `world.position()` at each step: continuous in a learned world
+    ended: bool
+
+    @property
+    def steps(self):
+        return len(self.positions) - 1
+
+
 def greedy_path(agent, world, cap, start=None):
     """Follow `argmax_a Q` from `start` (default: the maze's start) in `world` for at most
-    `cap` steps.
-
-    Returns the positions visited (`world.position()`: continuous in a learned world) and
-    whether the world said the episode ended.
-    """
+    `cap` steps; a `Path`."""
     state = world.reset(start)
-    path, ended = [world.position()], False
+    positions, ended = [world.position()], False
     for _ in range(cap):
         action = int(np.argmax(agent.q_values(world.vector(state)[None])[0]))
         state, _, ended = world.step(action)
-        path.append(world.position())
+        positions.append(world.position())
         if ended:
             break
-    return path, bool(ended)
+    return Path(positions=positions, ended=bool(ended))
 
 
-def score(agent, true_world, v_star, gamma, cap):
-    """Value error, greedy-action optimality and the real greedy path, against `v_star`.
+@dataclasses.dataclass(frozen=True)
+class Evaluation:
+    """A trained DQN scored against V*: its `scores` (metrics.json) and its `maps`
+    (`map_record`, what a value-map figure draws)."""
+    scores: Mapping[str, Any]
+    maps: Mapping[str, Any]
+
+
+def score(agent, true_world, imagined_world, v_star, gamma, cap):
+    """Value error, greedy-action optimality and the greedy paths, against `v_star`.
 
     Args:
-      agent: a trained `DQNAgent`; true_world: a `TrueWorld` of the maze.
+      agent: a trained `DQNAgent`; true_world: a world of the real grid (`TrueWorld`,
+        `EncodedWorld`); imagined_world: the world the agent learned in.
       v_star: `value_iteration(maze, gamma)`, the exact values.
       gamma: the discount of `v_star`; cap: the longest greedy path followed.
 
     Returns:
-      `(scores, values, path)`: a dict of scores, the agent's value map `[y, x]` and its
-      greedy path in the true maze.
+      an `Evaluation`: the scores, and the value map with the greedy paths in the real
+      and in the imagined world.
     """
     maze = true_world.maze
     q_star = optimal_q(maze, v_star, gamma)
@@ -62,16 +81,19 @@ def score(agent, true_world, v_star, gamma, cap):
     cells = sorted(q_star, key=lambda c: (c[1], c[0]))
     errors = [abs(values[y, x] - v_star[y, x]) for x, y in cells]
     optimal = [q_star[c][int(np.argmax(q[c]))] >= max(q_star[c]) - 1e-9 for c in cells]
-    path, reached = greedy_path(agent, true_world, cap)
+    real = greedy_path(agent, true_world, cap)
+    imagined = greedy_path(agent, imagined_world, cap)
     shortest = shortest_path_lengths(maze)[maze.start]
-    return {
+    scores = {
         "value_mae": float(np.mean(errors)),
         "greedy_optimal_share": float(np.mean(optimal)),
-        "reaches_target": reached,
-        "path_length": len(path) - 1 if reached else None,
+        "reaches_target": real.ended,
+        "path_length": real.steps if real.ended else None,
         "shortest_path_length": shortest,
-        "optimal_path": bool(reached and len(path) - 1 == shortest),
-    }, values, path
+        "optimal_path": bool(real.ended and real.steps == shortest),
+    }
+    return Evaluation(scores=scores, maps=map_record(maze, values, v_star, real.positions,
+                                                     imagined.positions))
 
 
 def every_start(agent, true_world, cap):
@@ -85,10 +107,10 @@ def every_start(agent, true_world, cap):
     cells = [c for c in maze.free_cells() if c != maze.target and shortest[c] is not None]
     outcomes = {}
     for cell in cells:
-        path, reached = greedy_path(agent, true_world, cap, start=cell)
-        outcomes["%d,%d" % cell] = {"reaches_target": reached,
-                                    "optimal_path": bool(reached
-                                                         and len(path) - 1 == shortest[cell])}
+        path = greedy_path(agent, true_world, cap, start=cell)
+        outcomes["%d,%d" % cell] = {"reaches_target": path.ended,
+                                    "optimal_path": bool(path.ended
+                                                         and path.steps == shortest[cell])}
     return {
         "start_cells": len(cells),
         "success_rate": float(np.mean([o["reaches_target"] for o in outcomes.values()])),

@@ -57,33 +57,43 @@ class TrueWorld(World):
         return self.state, self.maze.reward(after), after == self.maze.target
 
 
-class LearnedWorld(World):
-    """A learned environment model: `s' = s + T(s, a)`, `r = R(s, a)`, states left continuous.
+class ModelStepped(object):
+    """What a learned world does on a step, for both halves of the thesis: the model
+    predicts `s' = s + T(s, a)` and `r = R(s, a)`, and the state is left continuous.
 
-    Args:
-      maze: the maze whose layout gives the start states.
-      model: an `EnvironmentModel` (restored from a 5.2.1 checkpoint).
-      model_size: the maze size the model was trained on.
-      terminal_threshold: a learned model has no `done`: a step whose predicted reward
-        is above this ends the episode (the environment's `terminal_threshold`;
-        DEVIATIONS.md, Sec 5.2.2).
+    A learned model has no `done`: a step whose predicted reward is above
+    `self.terminal_threshold` ends the episode (DEVIATIONS.md, Sec 5.2.2 and 5.2.4); the
+    DQN's step cap ends the others. A world mixes this in beside the world whose states
+    and start cells it shares (`LearnedWorld`, `LatentWorld`).
     """
-
-    def __init__(self, maze, model, model_size, terminal_threshold):
-        if model_size != maze.size or model.n_objects != maze.n_objects:
-            raise ValueError(
-                "this model was trained on %dx%d mazes with %d objects and cannot stand in "
-                "for a %dx%d maze with %d objects; use the model of that size and obstacle "
-                "count" % (model_size, model_size, model.n_objects, maze.size, maze.size,
-                           maze.n_objects))
-        super(LearnedWorld, self).__init__(maze)
-        self.model = model
-        self.terminal_threshold = terminal_threshold
 
     def step(self, action):
         next_states, rewards = self.model.predict(self.state[None], np.array([action]))
         self.state, reward = next_states[0], float(rewards[0])
         return self.state, reward, reward > self.terminal_threshold
+
+
+class LearnedWorld(ModelStepped, World):
+    """A learned environment model of Environment 1 standing in for a maze (Sec 5.2.2).
+
+    Args:
+      maze: the maze whose layout gives the start states.
+      model: an `EnvironmentModel` (restored from a 5.2.1 checkpoint) of mazes of this
+        size (`model.maze_size`) and object count.
+      terminal_threshold: the predicted reward above which a step ends the episode (the
+        environment's `terminal_threshold`).
+    """
+
+    def __init__(self, maze, model, terminal_threshold):
+        if model.maze_size != maze.size or model.n_objects != maze.n_objects:
+            raise ValueError(
+                "this model was trained on %sx%s mazes with %d objects and cannot stand in "
+                "for a %dx%d maze with %d objects; use the model of that size and obstacle "
+                "count" % (model.maze_size, model.maze_size, model.n_objects, maze.size,
+                           maze.size, maze.n_objects))
+        super(LearnedWorld, self).__init__(maze)
+        self.model = model
+        self.terminal_threshold = terminal_threshold
 
 
 class EncodedWorld(World):
@@ -121,23 +131,17 @@ class EncodedWorld(World):
         return list(self.cell)
 
 
-class LatentWorld(EncodedWorld):
+class LatentWorld(ModelStepped, EncodedWorld):
     """The learned latent world model of 5.2.3 standing in for Environment 2 (Sec 5.2.4).
 
     An episode starts from the encoding of a real observation (the initial one by
-    default) and then only the model steps: `z' = z + T(z, a)`, `r = R(z, a)`. A step
-    whose predicted reward is above `terminal_threshold` ends the episode (DEVIATIONS.md,
-    Sec 5.2.4); the DQN's step cap ends the others.
+    default) and then only the model steps (`ModelStepped`: `z' = z + T(z, a)`,
+    `r = R(z, a)`).
     """
 
     def __init__(self, maze, model, terminal_threshold):
         super(LatentWorld, self).__init__(maze, model)
         self.terminal_threshold = terminal_threshold
-
-    def step(self, action):
-        next_states, rewards = self.model.predict(self.state[None], np.array([action]))
-        self.state, reward = next_states[0], float(rewards[0])
-        return self.state, reward, reward > self.terminal_threshold
 
     def position(self):
         """The imagined state itself: the flattened latent slots."""

@@ -23,16 +23,17 @@ import numpy as np
 
 from thesis_repro import configs, seeding, statistics
 from thesis_repro.envs import LAYOUTS, Maze, random_layout, step_cap
-from thesis_repro.envs.experience import every_transition, gather, load_buffer, save_buffer
-from thesis_repro.envs.maze import configuration_key
-from thesis_repro.experiments import common
+from thesis_repro.envs.experience import every_transition, gather, save_buffer
+from thesis_repro.experiments import maze_models
+from thesis_repro.experiments.common import units
+from thesis_repro.experiments.common.json_files import write_json
 from thesis_repro.experiments.exp_5_2_1 import figures
-from thesis_repro.experiments.exp_5_2_1.settings import KINDS, REGIMES, layout_of, setting_name
+from thesis_repro.experiments.maze_models import REGIMES, new_model, setting_name
+from thesis_repro.models import KINDS
 from thesis_repro.models.evaluation import reward_scores, transition_scores
-from thesis_repro.models.training import EnvironmentModel
 from thesis_repro.progress import Progress
 
-EXPERIMENT_ID = "5.2.1"
+EXPERIMENT_ID = maze_models.EXPERIMENT_ID  # "5.2.1"
 REQUIRES = ()  # experiments whose results this one reads
 
 
@@ -86,16 +87,6 @@ def make_buffers(regime, layout_name, experience, seed):
     return buffers
 
 
-def new_model(layout, kind, training, seed):
-    """An untrained environment model for the mazes of `layout`'s size and object count."""
-    maze = Maze(**layout)
-    return EnvironmentModel(kind, n_objects=maze.n_objects,
-                            node_dim=maze.observation_space.shape[-1],
-                            num_actions=maze.action_space.n, hidden_size=training.hidden_size,
-                            learning_rates=training.learning_rates, seed=seed,
-                            output_init=training.output_init)
-
-
 def _score(model, buffer):
     next_states, rewards = model.predict(buffer["states"], buffer["actions"])
     return (next_states, rewards,
@@ -111,7 +102,7 @@ class SettingJob:
     config: Config
     seed: int
     out_dir: str
-    started: float  # the run's start, for progress lines
+    log: Progress  # the run's progress lines
 
     @property
     def name(self):
@@ -135,7 +126,7 @@ class SettingJob:
 
 def train_setting(job):
     """Gather the data of one setting and train, save and score both model kinds."""
-    log = Progress(start=job.started)
+    log = job.log
     layout = LAYOUTS[job.layout_name]
     training = job.config.training[layout["size"]]
     buffers = make_buffers(job.regime, job.layout_name, job.config.experience[layout["size"]],
@@ -176,16 +167,15 @@ def run(context):
     for sub in ("data", "checkpoints", "predictions", "tensorboard"):
         os.makedirs(os.path.join(context.out_dir, sub), exist_ok=True)
     jobs = [SettingJob(regime=regime, layout_name=layout_name, config=context.config,
-                       seed=context.seed, out_dir=context.out_dir, started=context.log.start)
+                       seed=context.seed, out_dir=context.out_dir, log=context.log)
             for regime in REGIMES for layout_name in context.config.layouts]
-    jobs = [job for job in jobs if not context.only or job.name in context.only]
     context.log("experiment 5.2.1: %d settings x %s models, %d worker(s)"
                 % (len(jobs), KINDS, context.workers))
-    results = common.run_units(context, jobs)
-    names = [job.name for job in jobs]
-    common.write_json(os.path.join(context.out_dir, "curves.json"),
-                      {n: results[n]["curves"] for n in names})
-    common.finish(
+    results = units.run_units(context, jobs).results
+    names = list(results)
+    write_json(os.path.join(context.out_dir, "curves.json"),
+               {n: results[n]["curves"] for n in names})
+    units.finish(
         context, {n: results[n]["metrics"] for n in names}, plot,
         step_caps={str(s): step_cap(s) for s in context.config.experience},
         samples={n: results[n]["samples"] for n in names},
@@ -218,38 +208,3 @@ def over_seeds(per_seed, samples, seed):
 def plot(out_dir):
     """Draw every figure of 5.2.1 from the stored data in `out_dir`."""
     figures.draw_all(out_dir)
-
-
-def load_model(results_dir, setting, kind):
-    """Restore a trained model of this experiment; returns `(EnvironmentModel, maze size)`.
-
-    Args:
-      results_dir: a finished 5.2.1 output folder (with run.json and checkpoints/).
-      setting: e.g. `'random_3x3_2_rooms'`; kind: `'gnn'` or `'nn'`.
-
-    Raises:
-      models.checkpoints.CheckpointError: the checkpoint is missing, damaged or was made
-        for another model definition.
-    """
-    training = common.read_json(os.path.join(results_dir, "run.json"))["config"]["training"]
-    layout = layout_of(setting)
-    trained = configs.ModelTrainConfig(**training[str(layout["size"])])
-    frozen = dataclasses.replace(trained, lr_transition=0.0, lr_reward=0.0)
-    model = new_model(layout=layout, kind=kind, training=frozen, seed=0)
-    try:
-        model.restore(os.path.join(results_dir, "checkpoints", setting, kind))
-    except BaseException:
-        model.close()
-        raise
-    return model, layout["size"]
-
-
-def training_configurations(results_dir, setting):
-    """The `envs.maze.configuration_key` of every training episode of `setting`."""
-    buffer = load_buffer(os.path.join(results_dir, "data", setting + "_train.npz"))
-    first = np.flatnonzero(np.r_[True, np.diff(buffer["episode"]) != 0])
-    keys = set()
-    for state in buffer["states"][first].astype(int).tolist():  # [obstacles, target, agent]
-        keys.add(configuration_key(dict(obstacles=state[:-2], target=state[-2],
-                                        start=state[-1])))
-    return keys

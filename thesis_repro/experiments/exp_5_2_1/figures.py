@@ -21,9 +21,10 @@ import numpy as np  # noqa: E402
 
 from thesis_repro.envs import ACTION_NAMES, LAYOUTS  # noqa: E402
 from thesis_repro.envs.experience import load_buffer  # noqa: E402
-from thesis_repro.experiments.common import draw_figures, read_json  # noqa: E402
-from thesis_repro.experiments.exp_5_2_1.settings import (KINDS, layout_of,  # noqa: E402
-                                                          setting_name)
+from thesis_repro.experiments.common.json_files import read_json  # noqa: E402
+from thesis_repro.experiments.common.output_folders import draw_figures  # noqa: E402
+from thesis_repro.experiments.maze_models import layout_of, setting_name  # noqa: E402
+from thesis_repro.models import KINDS  # noqa: E402
 
 KIND_LABELS = {"gnn": "GNN", "nn": "NN"}
 KIND_COLOURS = {"gnn": "tab:blue", "nn": "tab:orange"}

@@ -26,17 +26,20 @@ from thesis_repro.envs import LAYOUTS, Maze, random_layout, step_cap
 from thesis_repro.envs.encoding import vector_state
 from thesis_repro.envs.experience import load_buffer
 from thesis_repro.envs.maze import configuration_key
-from thesis_repro.experiments import common, exp_5_2_1
-from thesis_repro.experiments.exp_5_2_1.settings import KINDS, REGIMES, setting_name
+from thesis_repro.experiments import common, maze_models
+from thesis_repro.experiments.common import units
+from thesis_repro.experiments.common.json_files import write_json
 from thesis_repro.experiments.exp_5_2_2 import figures
+from thesis_repro.experiments.maze_models import REGIMES, StoredModels, setting_name
+from thesis_repro.models import KINDS
 from thesis_repro.models.checkpoints import CheckpointError
 from thesis_repro.planning import LearnedWorld, TrueWorld, shortest_path_lengths, value_iteration
-from thesis_repro.planning.evaluation import greedy_path, map_record, score
+from thesis_repro.planning.evaluation import score
 from thesis_repro.progress import Progress
 from thesis_repro.statistics import bootstrap_interval
 
 EXPERIMENT_ID = "5.2.2"
-REQUIRES = (exp_5_2_1.EXPERIMENT_ID,)  # the trained environment models
+REQUIRES = (maze_models.EXPERIMENT_ID,)  # the trained environment models
 AGENTS = ("true",) + KINDS  # what the DQN steps: the maze, the GNN model, the NN model
 
 
@@ -70,29 +73,31 @@ def _needed_layouts(context):
 
 def check_inputs(context):
     """Before any work: every 5.2.1 checkpoint and training buffer this run will load."""
-    model_dir = context.inputs[exp_5_2_1.EXPERIMENT_ID]
+    models = stored_models(context)
     for layout_name in _needed_layouts(context):
         for regime in REGIMES:
             for kind in KINDS:
                 try:
-                    model, _ = exp_5_2_1.load_model(model_dir, setting_name(regime, layout_name),
-                                                    kind)
+                    models.load(setting_name(regime, layout_name), kind).close()
                 except CheckpointError as error:
                     raise common.InputError(str(error))
-                model.close()
-        path = os.path.join(model_dir, "data", setting_name("random", layout_name) + "_train.npz")
+        path = models.training_buffer(setting_name("random", layout_name))
         try:
             load_buffer(path)
         except (OSError, ValueError, KeyError) as error:
             raise common.InputError("cannot read %s (%s); rerun experiment 5.2.1" % (path, error))
 
 
+def stored_models(context):
+    """The 5.2.1 models this run plans in, with the config their run recorded."""
+    return StoredModels.read(context.inputs[maze_models.EXPERIMENT_ID])
+
+
 def _world(maze, agent, models):
     """What the DQN steps: the maze itself, or a learned model standing in for it."""
     if agent == "true":
         return TrueWorld(maze)
-    model, size = models[agent]
-    return LearnedWorld(maze, model, size, terminal_threshold=maze.terminal_threshold)
+    return LearnedWorld(maze, models[agent], terminal_threshold=maze.terminal_threshold)
 
 
 def train_and_score(maze, v_star, agent_kind, models, config, seed, names, log=None,
@@ -105,24 +110,23 @@ def train_and_score(maze, v_star, agent_kind, models, config, seed, names, log=N
     history = train(agent, world, seeding.rng(seed, "dqn", *names), log=log,
                     label=" ".join(names), summary_dir=summary_dir)
     cap = step_cap(maze.size)  # greedy paths stop after 2 x cells steps
-    scores, values, real_path = score(agent, TrueWorld(maze), v_star, config.dqn.gamma, cap)
-    imagined_path, _ = greedy_path(agent, world, cap)
+    evaluation = score(agent, TrueWorld(maze), world, v_star, config.dqn.gamma, cap)
     agent.close()
-    return {"scores": scores, "history": history,
-            "maps": map_record(maze, values, v_star, real_path, imagined_path)}
+    return {"scores": evaluation.scores, "history": history, "maps": evaluation.maps}
 
 
 class _Models(object):
-    """The GNN and NN models of one 5.2.1 setting, closed when the block ends."""
+    """The GNN and NN models of one 5.2.1 setting (`{kind: EnvironmentModel}`), closed
+    when the block ends."""
 
-    def __init__(self, model_dir, setting):
-        self.models = {kind: exp_5_2_1.load_model(model_dir, setting, kind) for kind in KINDS}
+    def __init__(self, stored, setting):
+        self.models = {kind: stored.load(setting, kind) for kind in KINDS}
 
     def __enter__(self):
         return self.models
 
     def __exit__(self, *exc):
-        for model, _ in self.models.values():
+        for model in self.models.values():
             model.close()
 
 
@@ -132,15 +136,13 @@ class MazeJob:
     layout_name: str
     config: Config
     seed: int
-    model_dir: str  # the finished 5.2.1 results
+    models: StoredModels  # the finished 5.2.1 results
     out_dir: str
-    started: float
+    log: Progress  # the run's progress lines
 
     @property
     def name(self):
         return self.layout_name
-
-    unit = name
 
     @property
     def cost(self):
@@ -148,21 +150,20 @@ class MazeJob:
 
     def __call__(self):
         """Fig 6.4 ...: `{regime: {agent: {scores, history, maps}}}`."""
-        log = Progress(start=self.started)
         maze = Maze(**LAYOUTS[self.layout_name])
         v_star = value_iteration(maze, self.config.dqn.gamma)
         out = {}
         for regime in REGIMES:
             setting = setting_name(regime, self.layout_name)
             out[regime] = {}
-            with _Models(self.model_dir, setting) as models:
+            with _Models(self.models, setting) as models:
                 for agent in AGENTS:
                     if agent == "true" and regime == "random":  # the maze does not change
                         out[regime][agent] = out["fixed"][agent]
                         continue
                     out[regime][agent] = train_and_score(
                         maze, v_star, agent, models, self.config, seed=self.seed,
-                        names=(setting, agent), log=log,
+                        names=(setting, agent), log=self.log,
                         summary_dir=os.path.join(self.out_dir, "tensorboard", setting, agent))
         return out
 
@@ -175,16 +176,13 @@ class UnseenJob:
     layouts: Tuple[dict, ...]
     config: Config
     seed: int
-    model_dir: str
-    started: float
-
-    @property
-    def unit(self):
-        return "unseen_" + self.layout_name
+    models: StoredModels  # the finished 5.2.1 results, or the ablation's models
+    log: Progress
+    unit: str  # what `--only` names it by: `unseen_<layout>` here, a setting in the ablation
 
     @property
     def name(self):
-        return "%s/%d" % (self.unit, self.first)
+        return "unseen_%s/%d" % (self.layout_name, self.first)
 
     @property
     def cost(self):
@@ -192,9 +190,8 @@ class UnseenJob:
 
     def __call__(self):
         """One row per maze: its layout and the scores of each agent."""
-        log = Progress(start=self.started)
         rows = []
-        with _Models(self.model_dir, setting_name("random", self.layout_name)) as models:
+        with _Models(self.models, setting_name("random", self.layout_name)) as models:
             for index, layout in enumerate(self.layouts, start=self.first):
                 maze = Maze(**layout)
                 v_star = value_iteration(maze, self.config.dqn.gamma)
@@ -204,16 +201,17 @@ class UnseenJob:
                         maze, v_star, agent, models, self.config, seed=self.seed,
                         names=("unseen", self.layout_name, str(index), agent))["scores"]
                 rows.append(row)
-                log("unseen %s maze %d: reached true %s gnn %s nn %s" % (
+                self.log("unseen %s maze %d: reached true %s gnn %s nn %s" % (
                     self.layout_name, index, row["true"]["reaches_target"],
                     row["gnn"]["reaches_target"], row["nn"]["reaches_target"]))
         return rows
 
 
-def unseen_layouts(model_dir, layout_name, count, seed):
-    """`count` solvable random mazes of the pair whose configuration no training episode had."""
+def unseen_layouts(models, layout_name, count, seed):
+    """`count` solvable random mazes of the pair whose configuration no training episode of
+    the `StoredModels` had."""
     layout = LAYOUTS[layout_name]
-    seen = exp_5_2_1.training_configurations(model_dir, setting_name("random", layout_name))
+    seen = models.training_configurations(setting_name("random", layout_name))
     rng = seeding.rng(seed, "unseen", layout_name)
     chosen, keys = [], set()
     for _ in range(100000):
@@ -254,26 +252,26 @@ def generalisation_table(finished, config):
 
 def make_jobs(context):
     """The units of this run: one per Fig 5.5 maze, and the unseen mazes in chunks."""
-    config, model_dir = context.config, context.inputs[exp_5_2_1.EXPERIMENT_ID]
-    jobs = [MazeJob(layout_name=name, config=config, seed=context.seed, model_dir=model_dir,
-                    out_dir=context.out_dir, started=context.log.start)
+    config, models = context.config, stored_models(context)
+    jobs = [MazeJob(layout_name=name, config=config, seed=context.seed, models=models,
+                    out_dir=context.out_dir, log=context.log)
             for name in config.layouts]
     names = [name for name in config.layouts  # drawing the unseen mazes reads the training
              if not context.only or "unseen_" + name in context.only]  # data: only if needed
-    jobs += unseen_jobs(config, names, model_dir, context.seed, context.log.start)
-    return [job for job in jobs if not context.only or job.unit in context.only]
+    return jobs + unseen_jobs(config, names, models, context.seed, context.log)
 
 
-def unseen_jobs(config, layout_names, model_dir, seed, started):
-    """The generalisation units: each pair's unseen mazes in chunks of `layouts_per_job`."""
+def unseen_jobs(config, layout_names, models, seed, log, unit_prefix="unseen_"):
+    """The generalisation units: each pair's unseen mazes in chunks of `layouts_per_job`,
+    named for `--only` as `unit_prefix + layout name`."""
     jobs = []
     for name in layout_names:
-        layouts = unseen_layouts(model_dir, name, config.unseen_layouts, seed)
+        layouts = unseen_layouts(models, name, config.unseen_layouts, seed)
         for first in range(0, len(layouts), config.layouts_per_job):
             jobs.append(UnseenJob(
                 layout_name=name, first=first,
                 layouts=tuple(layouts[first:first + config.layouts_per_job]), config=config,
-                seed=seed, model_dir=model_dir, started=started))
+                seed=seed, models=models, log=log, unit=unit_prefix + name))
     return jobs
 
 
@@ -281,21 +279,21 @@ def run(context):
     jobs = make_jobs(context)
     context.log("experiment 5.2.2: %d units (Fig 5.5 mazes and chunks of unseen mazes), %d "
                 "worker(s)" % (len(jobs), context.workers))
-    results = common.run_units(context, jobs)
+    done = units.run_units(context, jobs)
     maps, histories, metrics = {}, {}, {}
-    for job in (job for job in jobs if isinstance(job, MazeJob)):
-        for regime, agents in results[job.name].items():
+    for job in (job for job in done.jobs if isinstance(job, MazeJob)):
+        for regime, agents in done[job].items():
             key = setting_name(regime, job.layout_name)
             for agent, outcome in agents.items():
                 metrics.setdefault(key, {})[agent] = outcome["scores"]
                 histories.setdefault(key, {})[agent] = outcome["history"]
                 maps.setdefault(key, {})[agent] = outcome["maps"]
     metrics["generalisation"] = generalisation_table(
-        [(job, results[job.name]) for job in jobs if isinstance(job, UnseenJob)],
+        [(job, done[job]) for job in done.jobs if isinstance(job, UnseenJob)],
         context.config)
-    common.write_json(os.path.join(context.out_dir, "maps.json"), maps)
-    common.write_json(os.path.join(context.out_dir, "histories.json"), histories)
-    common.finish(context, metrics, plot)
+    write_json(os.path.join(context.out_dir, "maps.json"), maps)
+    write_json(os.path.join(context.out_dir, "histories.json"), histories)
+    units.finish(context, metrics, plot)
 
 
 SUMMARISED = {  # number over seeds -> how to read it from one DQN's scores on a Fig 5.5 maze

@@ -15,8 +15,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from thesis_repro.experiments.common import read_json  # noqa: E402
-from thesis_repro.experiments.exp_5_2_1.settings import KINDS  # noqa: E402
+from thesis_repro.experiments.common.json_files import read_json  # noqa: E402
+from thesis_repro.models import KINDS  # noqa: E402
 
 # figure -> setting (regime_layout). Fig 6.13 is the 5x5 2-room maze by its place in Sec 6.3,
 # though its caption says "3x3 empty" (DEVIATIONS.md).

@@ -26,15 +26,18 @@ import numpy as np
 from thesis_repro import configs, seeding, statistics
 from thesis_repro.envs.experience import gather
 from thesis_repro.envs.minigrid import TILE, MiniGridMaze
-from thesis_repro.experiments import common
+from thesis_repro.experiments import latent_models
+from thesis_repro.experiments.common import units
+from thesis_repro.experiments.common.json_files import write_json
 from thesis_repro.experiments.exp_5_2_3 import figures
+from thesis_repro.experiments.latent_models import checkpoint_dir, seeds_of, unit_name
 from thesis_repro.models import KINDS
 from thesis_repro.models.latent import TERMS, LatentWorldModel
 from thesis_repro.models.ranking import ranking_metrics
 from thesis_repro.models.representation import affine_r2, count_clusters, variance_shares
 from thesis_repro.progress import Progress
 
-EXPERIMENT_ID = "5.2.3"
+EXPERIMENT_ID = latent_models.EXPERIMENT_ID  # "5.2.3"
 REQUIRES = ()
 
 
@@ -45,7 +48,7 @@ class Config:
     train_episodes: int = 100  # Sec 5.2.3: "The replay buffer consists of 100 episodes"
     # Beyond the thesis:
     held_out_episodes: int = 20  # one-step ranking (Hits@1, MRR) on episodes of another stream
-    seed_count: int = 5  # the run seed and the next ones; the figures show the run seed
+    seed_count: int = latent_models.SEED_COUNT  # the figures show the run seed
     cluster_tolerance: float = 0.1  # cells closer in latent space count as one point
     constant_share: float = 0.01  # a slot with less of the variance is constant
     grid_r2: float = 0.9  # a slot holds the agent's grid if an affine map explains this much
@@ -57,52 +60,17 @@ def quick_config():
     """The same code at tiny sizes, for tests and smoke runs."""
     return Config(latent=dataclasses.replace(configs.LATENT, epochs=2, hidden_size=32,
                                              batch_size=32),
-                  train_episodes=3, held_out_episodes=2, seed_count=2, bootstrap_samples=200)
-
-
-def seeds_of(config, seed):
-    return [seed + offset for offset in range(config.seed_count)]
-
-
-def unit_name(seed, kind):
-    return "seed_%d/%s" % (seed, kind)
+                  train_episodes=3, held_out_episodes=2,
+                  seed_count=latent_models.QUICK_SEED_COUNT, bootstrap_samples=200)
 
 
 def unit_names(config, seed):
     """What `--only` may name: one model of one seed per unit, e.g. `seed_1/gnn`."""
-    return [unit_name(s, kind) for s in seeds_of(config, seed) for kind in KINDS]
+    return [unit_name(s, kind) for s in seeds_of(config.seed_count, seed) for kind in KINDS]
 
 
 def check_inputs(context):
     del context  # 5.2.3 reads nothing
-
-
-def checkpoint_dir(results_dir, seed, kind):
-    return os.path.join(results_dir, "checkpoints", unit_name(seed, kind))
-
-
-def load_model(results_dir, seed, kind):
-    """Restore the best epoch of one trained model of this experiment (for 5.2.4).
-
-    Args:
-      results_dir: a finished 5.2.3 output folder (with run.json and checkpoints/).
-      seed: one of the run's seeds (`run.json`'s `seeds`); kind: `'gnn'` or `'nn'`.
-
-    Raises:
-      models.checkpoints.CheckpointError: the checkpoint is missing, damaged or was made
-        for another model definition.
-    """
-    trained = common.read_json(os.path.join(results_dir, "run.json"))["config"]["latent"]
-    env = MiniGridMaze()
-    model = LatentWorldModel(kind, image_shape=env.observation_space.shape,
-                             num_actions=env.action_space.n, tile=TILE,
-                             config=configs.LatentModelConfig(**trained), seed=0)
-    try:
-        model.restore(checkpoint_dir(results_dir, seed, kind))
-    except BaseException:
-        model.close()
-        raise
-    return model
 
 
 def make_buffer(env, episodes, seed, split):
@@ -118,8 +86,8 @@ class ModelJob:
     seed: int
     config: Config
     out_dir: str
-    resume_dir: str  # where training keeps its last finished epoch (common.partial_dir)
-    started: float
+    resume_dir: str  # where training keeps its last finished epoch (units.partial_dir)
+    log: Progress  # the run's progress lines
 
     @property
     def name(self):
@@ -154,7 +122,7 @@ def slot_scores(latents, cells, config):
 
 def train_and_analyse(job):
     """Train one model, keep its best epoch, and score its slots against the true cells."""
-    log, config = Progress(start=job.started), job.config
+    log, config = job.log, job.config
     env = MiniGridMaze()
     train = make_buffer(env, config.train_episodes, job.seed, "train")
     held_out = make_buffer(env, config.held_out_episodes, job.seed, "held-out")
@@ -200,7 +168,7 @@ SUMMARISED = {  # number over seeds -> how to read it from one seed's metrics
 }
 
 
-def over_seeds(per_seed, config):
+def summary_over_seeds(per_seed, config):
     """Each number as mean, range and bootstrap interval over seeds; claims as counts."""
     summary = statistics.over_seeds(per_seed, SUMMARISED, config.bootstrap_samples,
                                     config.bootstrap_seed)
@@ -212,28 +180,30 @@ def run(context):
     for sub in ("latents", "checkpoints", "tensorboard"):
         os.makedirs(os.path.join(context.out_dir, sub), exist_ok=True)
     jobs = [ModelJob(kind=kind, seed=s, config=context.config, out_dir=context.out_dir,
-                     resume_dir=common.partial_dir(context.out_dir, unit_name(s, kind)),
-                     started=context.log.start)
-            for s in seeds_of(context.config, context.seed) for kind in KINDS]
-    jobs = [job for job in jobs if not context.only or job.name in context.only]
+                     resume_dir=units.partial_dir(context.out_dir, unit_name(s, kind)),
+                     log=context.log)
+            for s in seeds_of(context.config.seed_count, context.seed) for kind in KINDS]
     context.log("experiment 5.2.3: %d models (%d seeds x %s), %d worker(s)" % (
         len(jobs), context.config.seed_count, KINDS, context.workers))
     started = time.time()
-    results = common.run_units(context, jobs)
+    done = units.run_units(context, jobs)
+    jobs, results = done.jobs, done.results
     seconds = time.time() - started
-    common.write_json(os.path.join(context.out_dir, "curves.json"),
-                      {job.name: results[job.name]["curves"] for job in jobs})
+    write_json(os.path.join(context.out_dir, "curves.json"),
+               {job.name: results[job.name]["curves"] for job in jobs})
     metrics = {job.name: results[job.name]["metrics"] for job in jobs}
-    metrics["over_seeds"] = {kind: over_seeds([results[j.name]["metrics"] for j in jobs
-                                               if j.kind == kind], context.config)
-                             for kind in KINDS if any(j.kind == kind for j in jobs)}
+    metrics["over_seeds"] = {
+        kind: summary_over_seeds([results[j.name]["metrics"] for j in jobs if j.kind == kind],
+                                 context.config)
+        for kind in KINDS if any(j.kind == kind for j in jobs)}
     epochs = context.config.latent.epochs
-    common.finish(context, metrics, plot, seeds=seeds_of(context.config, context.seed),
-                  samples={job.name: results[job.name]["samples"] for job in jobs},
-                  wall_minutes_this_run=seconds / 60.0,  # small when finished units resumed
-                  training_minutes_summed_over_models=sum(
-                      results[job.name]["metrics"]["seconds_per_epoch"] * epochs
-                      for job in jobs) / 60.0)
+    units.finish(context, metrics, plot,
+                 seeds=seeds_of(context.config.seed_count, context.seed),
+                 samples={job.name: results[job.name]["samples"] for job in jobs},
+                 wall_minutes_this_run=seconds / 60.0,  # small when finished units resumed
+                 training_minutes_summed_over_models=sum(
+                     results[job.name]["metrics"]["seconds_per_epoch"] * epochs
+                     for job in jobs) / 60.0)
 
 
 def plot(out_dir):

@@ -16,7 +16,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from thesis_repro.experiments.common import draw_figures, read_json  # noqa: E402
+from thesis_repro.experiments.common.json_files import read_json  # noqa: E402
+from thesis_repro.experiments.common.output_folders import draw_figures  # noqa: E402
 
 KIND_LABELS = {"gnn": "GNN", "nn": "object-oriented NN"}
 TERM_STYLES = {"total": ("black", "total (Eq 5.3)"), "positive": ("tab:blue", "positive"),

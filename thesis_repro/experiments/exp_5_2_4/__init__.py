@@ -23,19 +23,21 @@ import numpy as np
 from thesis_repro import configs, seeding, statistics
 from thesis_repro.agents import DQNAgent, train
 from thesis_repro.envs.minigrid import MiniGridMaze
-from thesis_repro.experiments import common, exp_5_2_3
+from thesis_repro.experiments import common, latent_models
+from thesis_repro.experiments.common import units
+from thesis_repro.experiments.common.json_files import write_json
 from thesis_repro.experiments.exp_5_2_4 import figures
+from thesis_repro.experiments.latent_models import StoredLatentModels, seeds_of, unit_name
 from thesis_repro.models import KINDS
 from thesis_repro.models.checkpoints import CheckpointError
 from thesis_repro.models.evaluation import reward_scores
 from thesis_repro.planning import EncodedWorld, LatentWorld, Replayed, value_iteration
-from thesis_repro.planning.evaluation import (every_start, greedy_path, map_record,
-                                              optimal_return, score)
+from thesis_repro.planning.evaluation import every_start, optimal_return, score
 from thesis_repro.progress import Progress
 from thesis_repro.summaries import ScalarWriter
 
 EXPERIMENT_ID = "5.2.4"
-REQUIRES = (exp_5_2_3.EXPERIMENT_ID,)  # the trained latent world models
+REQUIRES = (latent_models.EXPERIMENT_ID,)  # the trained latent world models
 
 
 @dataclasses.dataclass(frozen=True)
@@ -43,7 +45,7 @@ class Config:
     """Experiment 5.2.4 at thesis settings."""
     dqn: configs.DQNConfig = configs.DQN_LATENT  # Table 5.5
     # Beyond the thesis:
-    seed_count: int = exp_5_2_3.Config.seed_count  # one DQN per model of each 5.2.3 seed
+    seed_count: int = latent_models.SEED_COUNT  # one DQN per model of each 5.2.3 seed
     gap_window: int = 10  # the last episodes whose return gap is reported (Fig 6.23b's window)
     bootstrap_samples: int = 10000  # percentile bootstrap over seeds
     bootstrap_seed: int = 0
@@ -53,21 +55,19 @@ def quick_config():
     """The same code at tiny sizes, on the models of a quick 5.2.3 run."""
     return Config(dqn=dataclasses.replace(configs.DQN_LATENT, episodes=6, max_steps=15,
                                           batch_size=16),
-                  seed_count=exp_5_2_3.quick_config().seed_count, bootstrap_samples=200)
+                  seed_count=latent_models.QUICK_SEED_COUNT, bootstrap_samples=200)
 
 
 def unit_names(config, seed):
     """What `--only` may name: one latent model of one 5.2.3 seed, e.g. `seed_1/gnn`."""
-    return [exp_5_2_3.unit_name(s, kind) for s in exp_5_2_3.seeds_of(config, seed)
-            for kind in KINDS]
+    return [unit_name(s, kind) for s in seeds_of(config.seed_count, seed) for kind in KINDS]
 
 
 def check_inputs(context):
     """Before any work: every 5.2.3 checkpoint this run will plan in."""
-    model_dir = context.inputs[exp_5_2_3.EXPERIMENT_ID]
-    for job in make_jobs(context):
+    for job in units.chosen(context, make_jobs(context)):
         try:
-            exp_5_2_3.load_model(model_dir, job.seed, job.kind).close()
+            job.models.load(job.seed, job.kind).close()
         except CheckpointError as error:
             raise common.InputError(str(error))
 
@@ -78,13 +78,13 @@ class AgentJob:
     kind: str
     seed: int  # the 5.2.3 seed of the model, and of this DQN's streams
     config: Config
-    model_dir: str  # the finished 5.2.3 results
+    models: StoredLatentModels  # the finished 5.2.3 results
     out_dir: str
-    started: float
+    log: Progress  # the run's progress lines
 
     @property
     def name(self):
-        return exp_5_2_3.unit_name(self.seed, self.kind)
+        return unit_name(self.seed, self.kind)
 
     @property
     def cost(self):
@@ -118,7 +118,7 @@ def reward_model_scores(model, world):
 def plan_and_score(job):
     """Train the DQN in the latent world, then score its greedy policy in the real one."""
     maze, dqn = MiniGridMaze(), job.config.dqn
-    model = exp_5_2_3.load_model(job.model_dir, job.seed, job.kind)
+    model = job.models.load(job.seed, job.kind)
     try:
         latent, real = LatentWorld(maze, model, maze.terminal_threshold), EncodedWorld(maze, model)
         replayed = Replayed(latent, real)  # the true return of every imagined episode
@@ -127,27 +127,25 @@ def plan_and_score(job):
                          seed=seeding.derive_seed(job.seed, "dqn-init", job.kind))
         summary_dir = os.path.join(job.out_dir, "tensorboard", job.name)
         history = train(agent, replayed, seeding.rng(job.seed, "dqn", job.kind),
-                        log=Progress(start=job.started), label=job.name,
+                        log=job.log, label=job.name,
                         summary_dir=os.path.join(summary_dir, "dqn"))
         history["true_returns"] = replayed.true_returns
         with ScalarWriter(os.path.join(summary_dir, "replayed")) as scalars:
             for episode, value in enumerate(replayed.true_returns, start=1):
                 scalars.write(episode, {"true_return": value})
         v_star = value_iteration(maze, dqn.gamma)
-        scores, values, real_path = score(agent, real, v_star, dqn.gamma, maze.max_steps)
+        evaluation = score(agent, real, latent, v_star, dqn.gamma, maze.max_steps)
         starts = every_start(agent, real, maze.max_steps)
-        imagined_path, _ = greedy_path(agent, latent, maze.max_steps)
         rewards = reward_model_scores(model, real)
         agent.close()
     finally:
         model.close()
     gap = return_gap(history["returns"], history["true_returns"], job.config.gap_window)
     shorter = int(sum(n < dqn.max_steps for n in history["lengths"]))
-    scores = dict(scores, every_start=starts, reward_model=rewards, return_gap=gap,
+    scores = dict(evaluation.scores, every_start=starts, reward_model=rewards, return_gap=gap,
                   optimal_return=optimal_return(maze, v_star, dqn.gamma),
                   episodes_shorter_than_cap=shorter)
-    return {"scores": scores, "history": history,
-            "maps": map_record(maze, values, v_star, real_path, imagined_path)}
+    return {"scores": scores, "history": history, "maps": evaluation.maps}
 
 
 SUMMARISED = {  # number over seeds -> how to read it from one unit's scores
@@ -165,18 +163,18 @@ SUMMARISED = {  # number over seeds -> how to read it from one unit's scores
 
 
 def make_jobs(context):
-    jobs = [AgentJob(kind=kind, seed=s, config=context.config,
-                     model_dir=context.inputs[exp_5_2_3.EXPERIMENT_ID],
-                     out_dir=context.out_dir, started=context.log.start)
-            for s in exp_5_2_3.seeds_of(context.config, context.seed) for kind in KINDS]
-    return [job for job in jobs if not context.only or job.name in context.only]
+    models = StoredLatentModels.read(context.inputs[latent_models.EXPERIMENT_ID])
+    return [AgentJob(kind=kind, seed=s, config=context.config, models=models,
+                     out_dir=context.out_dir, log=context.log)
+            for s in seeds_of(context.config.seed_count, context.seed) for kind in KINDS]
 
 
 def run(context):
     jobs = make_jobs(context)
     context.log("experiment 5.2.4: %d DQNs (%d seeds x %s), %d worker(s)" % (
         len(jobs), context.config.seed_count, KINDS, context.workers))
-    results = common.run_units(context, jobs)
+    done = units.run_units(context, jobs)
+    jobs, results = done.jobs, done.results
     metrics = {job.name: results[job.name]["scores"] for job in jobs}
     metrics["over_seeds"] = {
         kind: statistics.over_seeds([metrics[j.name] for j in jobs if j.kind == kind],
@@ -184,10 +182,10 @@ def run(context):
                                     context.config.bootstrap_seed)
         for kind in KINDS if any(j.kind == kind for j in jobs)}
     for name, key in (("histories.json", "history"), ("maps.json", "maps")):
-        common.write_json(os.path.join(context.out_dir, name),
-                          {job.name: results[job.name][key] for job in jobs})
-    common.finish(context, metrics, plot,
-                  seeds=exp_5_2_3.seeds_of(context.config, context.seed))
+        write_json(os.path.join(context.out_dir, name),
+                   {job.name: results[job.name][key] for job in jobs})
+    units.finish(context, metrics, plot,
+                 seeds=seeds_of(context.config.seed_count, context.seed))
 
 
 def plot(out_dir):

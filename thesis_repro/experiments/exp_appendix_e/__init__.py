@@ -27,7 +27,8 @@ import numpy as np
 from thesis_repro import configs, seeding
 from thesis_repro.envs.experience import gather
 from thesis_repro.envs.shapes import TILE, ByteImages, Shapes
-from thesis_repro.experiments import common
+from thesis_repro.experiments.common import units
+from thesis_repro.experiments.common.json_files import write_json
 from thesis_repro.experiments.exp_appendix_e import figures
 from thesis_repro.models.latent import LatentWorldModel
 from thesis_repro.models.ranking import ranking_metrics
@@ -120,8 +121,8 @@ class VariantJob:
     config: Config
     seed: int
     out_dir: str
-    resume_dir: str  # where training keeps its last finished epoch (common.partial_dir)
-    started: float
+    resume_dir: str  # where training keeps its last finished epoch (units.partial_dir)
+    log: Progress  # the run's progress lines
 
     @property
     def name(self):
@@ -137,7 +138,7 @@ class VariantJob:
 
 def train_and_score(job):
     """Train one model, keep its best epoch, and score it by ranking and by its slots."""
-    log, config = Progress(start=job.started), job.config
+    log, config = job.log, job.config
     train = make_buffer(job.seed, "train", config.train_episodes, config.train_steps)
     samples = {"train": len(train["actions"]), "eval_episodes": config.eval_episodes}
     log("%s: %d training transitions (%d episodes of %d steps), %d epochs" % (
@@ -205,22 +206,22 @@ def run(context):
     for sub in ("latents", "checkpoints", "tensorboard"):
         os.makedirs(os.path.join(context.out_dir, sub), exist_ok=True)
     jobs = [VariantJob(variant=v, config=context.config, seed=context.seed,
-                       out_dir=context.out_dir, resume_dir=common.partial_dir(context.out_dir, v),
-                       started=context.log.start)
-            for v in context.config.variants if not context.only or v in context.only]
+                       out_dir=context.out_dir, resume_dir=units.partial_dir(context.out_dir, v),
+                       log=context.log)
+            for v in context.config.variants]
     context.log("experiment E: %d models (loss variants %s), %d worker(s)" % (
         len(jobs), ", ".join(j.variant for j in jobs), context.workers))
     started = time.time()
-    results = common.run_units(context, jobs)
-    common.write_json(os.path.join(context.out_dir, "curves.json"),
-                      {job.name: results[job.name]["curves"] for job in jobs})
-    metrics = {job.name: results[job.name]["metrics"] for job in jobs}
-    common.finish(context, metrics, plot,
-                  samples={job.name: results[job.name]["samples"] for job in jobs},
-                  wall_minutes_this_run=(time.time() - started) / 60.0,
-                  training_minutes_summed_over_models=sum(
-                      m["seconds_per_epoch"] * context.config.latent.epochs
-                      for m in metrics.values()) / 60.0)
+    results = units.run_units(context, jobs).results
+    write_json(os.path.join(context.out_dir, "curves.json"),
+               {name: result["curves"] for name, result in results.items()})
+    metrics = {name: result["metrics"] for name, result in results.items()}
+    units.finish(context, metrics, plot,
+                 samples={name: result["samples"] for name, result in results.items()},
+                 wall_minutes_this_run=(time.time() - started) / 60.0,
+                 training_minutes_summed_over_models=sum(
+                     m["seconds_per_epoch"] * context.config.latent.epochs
+                     for m in metrics.values()) / 60.0)
 
 
 def plot(out_dir):

@@ -19,7 +19,8 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from thesis_repro.envs.shapes import SHAPES, colour  # noqa: E402
-from thesis_repro.experiments.common import draw_figures, read_json  # noqa: E402
+from thesis_repro.experiments.common.json_files import read_json  # noqa: E402
+from thesis_repro.experiments.common.output_folders import draw_figures  # noqa: E402
 
 VARIANT_LABELS = {"cswm": "C-SWM's loss (0.5/sigma^2, negative against z_t)",
                   "thesis": "Eq 4.6 as printed"}

@@ -13,8 +13,8 @@ Like 5.2.1 and 5.2.2 it is a one-seed run; its five seeds are the seed sweep's
 (`--experiment output_init --seeds 1-5`, summary in results/seeds/summary_output_init.*).
 
 Output under `out_dir`:
-  models/          the seed's data, checkpoints and predictions in 5.2.1's layout, with a
-                   5.2.1 run.json for 5.2.2's loaders (not committed)
+  models/          the seed's data, checkpoints and predictions in 5.2.1's layout (not
+                   committed), read back as `maze_models.StoredModels` of this config
   metrics.json     `models` (5.2.1's scores) and `generalisation` (5.2.2's table)
   summary.md       the generalisation table and the reward on the target, per setting
   run.json         config, seed, package versions, git revision
@@ -22,8 +22,10 @@ Output under `out_dir`:
 import dataclasses
 import os
 
-from thesis_repro.experiments import common, exp_5_2_1, exp_5_2_2
-from thesis_repro.experiments.exp_5_2_1.settings import setting_name
+from thesis_repro.experiments import exp_5_2_1, exp_5_2_2
+from thesis_repro.experiments.common import units
+from thesis_repro.experiments.common.json_files import read_json
+from thesis_repro.experiments.maze_models import StoredModels, setting_name
 
 EXPERIMENT_ID = "output_init"
 REQUIRES = ()
@@ -66,16 +68,8 @@ def model_jobs(context, model_dir):
     """Phase 1: the random-maze GNN and NN models (5.2.1's units)."""
     return [exp_5_2_1.SettingJob(
         regime=REGIME, layout_name=name, config=context.config.models, seed=context.seed,
-        out_dir=model_dir, started=context.log.start)
-        for name in context.config.models.layouts
-        if not context.only or setting_name(REGIME, name) in context.only]
-
-
-def record_models(context, model_dir):
-    """The models as a 5.2.1 results folder for 5.2.2's loaders: its run.json."""
-    common.write_json(os.path.join(model_dir, "run.json"), common.run_record(
-        exp_5_2_1.EXPERIMENT_ID, context.config.models, context.seed, context.quick,
-        regimes=[REGIME], ablation=EXPERIMENT_ID))
+        out_dir=model_dir, log=context.log)
+        for name in context.config.models.layouts]
 
 
 def run(context):
@@ -84,19 +78,17 @@ def run(context):
         os.makedirs(os.path.join(model_dir, sub), exist_ok=True)
     context.log("output-layer ablation: output layers %s, seed %d, %d worker(s)" % (
         OUTPUT_INIT, context.seed, context.workers))
-    jobs = model_jobs(context, model_dir)
-    models = common.run_units(context, jobs)
-    record_models(context, model_dir)
-    planning_jobs = exp_5_2_2.unseen_jobs(
+    models = units.run_units(context, model_jobs(context, model_dir))
+    stored = StoredModels(folder=model_dir, training=config.models.training)
+    planning = units.run_units(context, exp_5_2_2.unseen_jobs(
         config.planning, [n for n in config.planning.layouts
-                          if setting_name(REGIME, n) in models],
-        model_dir, context.seed, context.log.start)
-    planning = common.run_units(context, planning_jobs)
+                          if setting_name(REGIME, n) in models.results], stored, context.seed,
+        context.log, unit_prefix=REGIME + "_"))  # --only names a setting: its models' mazes
     metrics = {
-        "models": {job.name: models[job.name]["metrics"] for job in jobs},
+        "models": {job.name: models[job]["metrics"] for job in models.jobs},
         "generalisation": exp_5_2_2.generalisation_table(
-            [(job, planning[job.name]) for job in planning_jobs], config.planning)}
-    common.finish(context, metrics, plot, output_init=OUTPUT_INIT)
+            [(job, planning[job]) for job in planning.jobs], config.planning)}
+    units.finish(context, metrics, plot, output_init=OUTPUT_INIT)
 
 
 def over_seeds(per_seed, samples, seed):
@@ -110,7 +102,7 @@ def over_seeds(per_seed, samples, seed):
 def plot(out_dir):
     """summary.md: this seed's generalisation table (5.2.2's numbers of it) and its models'
     5.2.1 scores."""
-    metrics = common.read_json(os.path.join(out_dir, "metrics.json"))
+    metrics = read_json(os.path.join(out_dir, "metrics.json"))
     unseen = list(exp_5_2_2.SUMMARISED_UNSEEN)
     lines = ["# Output-layer ablation (output layers %s), one seed" % OUTPUT_INIT, "",
              "| pair | agent | %s |" % " | ".join(unseen), "|---|---|%s" % ("---|" * len(unseen))]

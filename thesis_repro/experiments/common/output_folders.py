@@ -1,0 +1,174 @@
+"""Output folders: a run writes a staging folder that becomes `results/<id>/` only when it
+has finished; `--plot-only` redraws a copy that replaces the folder only when it is drawn."""
+import contextlib
+import fcntl
+import glob
+import os
+import shutil
+import tempfile
+
+from thesis_repro.experiments.common import StoredFileError, UsageError
+from thesis_repro.experiments.common.json_files import read_json, write_json
+from thesis_repro.experiments.common.units import (MANIFEST, UNITS, finished_units,
+                                                   partial_units)
+
+NOTES = "README.md"  # a results folder's hand-written notes, kept across reruns
+
+
+def check_target(out_dir, overwrite):
+    """Refuse up front a results folder that cannot be written or that already holds results."""
+    if os.path.exists(out_dir) and not os.path.isdir(out_dir):
+        raise UsageError("%s exists and is not a folder; choose another --out" % out_dir)
+    existing = out_dir
+    while not os.path.exists(existing):
+        existing = os.path.dirname(os.path.abspath(existing))
+    if not os.path.isdir(existing):
+        raise UsageError("cannot create %s: %s is a file; choose another --out"
+                         % (out_dir, existing))
+    try:  # a real probe: permissions, read-only mounts and root's privileges all count
+        os.rmdir(tempfile.mkdtemp(prefix=".probe-", dir=existing))
+    except OSError as error:
+        raise UsageError("cannot write results under %s (%s); choose another --out"
+                         % (existing, error.strerror))
+    held = set(os.listdir(out_dir)) - {NOTES} if os.path.isdir(out_dir) else set()
+    if held and not overwrite:  # a folder with only its notes holds no results yet
+        raise UsageError(
+            "%s already holds results; pass --overwrite to replace it (the old folder is "
+            "replaced only once the new run has finished) or choose another --out" % out_dir)
+
+
+def _readable_by_others(path):
+    """mkdtemp makes folders private; give them the usual umask instead."""
+    umask = os.umask(0)
+    os.umask(umask)
+    os.chmod(path, 0o777 & ~umask)
+
+
+def _lock(staging):
+    """Hold an exclusive lock on `staging` while this process writes it (None if taken)."""
+    handle = open(os.path.join(staging, UNITS, "lock"), "a")
+    try:
+        fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except OSError:
+        handle.close()
+        return None
+    return handle
+
+
+def _new_staging(parent, base, manifest):
+    staging = tempfile.mkdtemp(prefix=".staging-%s-" % base, dir=parent)
+    _readable_by_others(staging)
+    os.makedirs(os.path.join(staging, UNITS))
+    write_json(os.path.join(staging, UNITS, MANIFEST), manifest)
+    return staging, _lock(staging)
+
+
+def _manifest_of(staging):
+    try:
+        return read_json(os.path.join(staging, UNITS, MANIFEST))
+    except StoredFileError:
+        return None
+
+
+def _claim_staging(parent, base, manifest, resume, log):
+    """A staging folder for this run: a stale one with the same manifest, or a new one.
+
+    Stale staging folders (left by a killed run) of another manifest are removed, each
+    said in one line; one that another live process holds is left alone.
+    """
+    claimed = None
+    for stale in sorted(glob.glob(os.path.join(parent, ".staging-%s-*" % base))):
+        lock = _lock(stale) if os.path.isdir(os.path.join(stale, UNITS)) else None
+        if os.path.isdir(os.path.join(stale, UNITS)) and lock is None:
+            log("leaving %s alone: another run is writing it" % stale)
+            continue
+        kept = _kept_work(stale) if lock is not None else "0 finished units"
+        if claimed is None and resume and lock is not None and _manifest_of(stale) == manifest:
+            claimed = (stale, lock)
+            log("resuming the interrupted run in %s (%s)" % (stale, kept))
+            continue
+        if lock is not None:
+            lock.close()
+        shutil.rmtree(stale, ignore_errors=True)
+        log("removed %s, left by an interrupted run %s (%s)" % (
+            stale, "with other settings" if resume else "(--no-resume)", kept))
+    for old in glob.glob(os.path.join(parent, ".old-%s-*" % base)):
+        shutil.rmtree(old, ignore_errors=True)
+    return claimed or _new_staging(parent, base, manifest)
+
+
+def _kept_work(staging):
+    """What an interrupted run left in `staging`, in words."""
+    units, partial = len(finished_units(staging)), partial_units(staging)
+    return "%d finished units%s" % (units, ", progress of %s" % ", ".join(partial)
+                                    if partial else "")
+
+
+def _swap_in(staging, out_dir):
+    """Make `staging` the folder `out_dir`, carrying over the old folder's notes."""
+    parent, base = os.path.split(os.path.abspath(out_dir))
+    notes = os.path.join(out_dir, NOTES)
+    if os.path.isfile(notes) and not os.path.exists(os.path.join(staging, NOTES)):
+        shutil.copy2(notes, staging)
+    old = None
+    if os.path.exists(out_dir):
+        old = tempfile.mkdtemp(prefix=".old-" + base + "-", dir=parent)
+        os.rename(out_dir, os.path.join(old, "previous"))
+    os.rename(staging, out_dir)
+    if old is not None:
+        shutil.rmtree(old, ignore_errors=True)
+
+
+@contextlib.contextmanager
+def staged_output(out_dir, manifest, log, resume=True):
+    """Yield a staging folder that becomes `out_dir` only if the block succeeds.
+
+    Args:
+      out_dir: the results folder, e.g. `results/5.2.1`.
+      manifest: what identifies the run (id, seed, mode, config, units); a stale staging
+        folder with the same manifest is resumed, one with another is removed.
+      log: a `Progress`.
+      resume: False removes every stale staging folder instead of resuming one.
+
+    On an error the staging folder is kept if it holds finished units or a unit's
+    progress (`partial_dir`; rerun the same command to resume) and removed otherwise;
+    `out_dir` is left as it was either way.
+    """
+    parent, base = os.path.split(os.path.abspath(out_dir))
+    os.makedirs(parent, exist_ok=True)
+    staging, lock = _claim_staging(parent, base, manifest, resume, log)
+    try:
+        yield staging
+    except BaseException:
+        if finished_units(staging) or partial_units(staging):
+            log("%s kept in %s; run the same command again to resume"
+                % (_kept_work(staging), staging))
+        else:
+            shutil.rmtree(staging, ignore_errors=True)
+        raise
+    finally:
+        lock.close()
+    shutil.rmtree(os.path.join(staging, UNITS))
+    _swap_in(staging, out_dir)
+
+
+@contextlib.contextmanager
+def staged_copy(out_dir):
+    """Yield a copy of `out_dir` that replaces it only if the block succeeds (`--plot-only`)."""
+    parent, base = os.path.split(os.path.abspath(out_dir))
+    staging = tempfile.mkdtemp(prefix=".redraw-%s-" % base, dir=parent)
+    copy = os.path.join(staging, base)
+    try:
+        shutil.copytree(out_dir, copy)
+        yield copy
+    except BaseException:
+        shutil.rmtree(staging, ignore_errors=True)
+        raise
+    _swap_in(copy, out_dir)
+    shutil.rmtree(staging, ignore_errors=True)
+
+
+def draw_figures(out_dir, figures):
+    """`draw(out_dir, path)` for each `{name: draw}`, into `out_dir/<name>.png`."""
+    for name, draw in figures.items():
+        draw(out_dir, os.path.join(out_dir, name + ".png"))

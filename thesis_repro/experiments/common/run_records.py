@@ -1,0 +1,102 @@
+"""Run records (`run.json`): config, seed, mode, package versions, git revision, machine."""
+import functools
+import os
+import platform
+import subprocess
+import time
+
+import pkg_resources
+
+from thesis_repro.experiments.common import InputError
+from thesis_repro.experiments.common.json_files import read_json, to_jsonable
+
+# The distributions pinned in requirements.txt, recorded in every run record.
+PINNED = ("tensorflow", "graph-nets", "dm-sonnet", "tensorflow-probability", "cloudpickle",
+          "protobuf", "gym", "gym-minigrid", "numpy", "matplotlib", "pytest", "scikit-image",
+          "scipy", "networkx", "imageio", "tifffile", "PyWavelets")
+
+
+def package_versions():
+    """The installed version of every pinned distribution, and Python's."""
+    versions = {"python": platform.python_version()}
+    for name in PINNED:
+        try:
+            versions[name] = pkg_resources.get_distribution(name).version
+        except pkg_resources.DistributionNotFound:
+            versions[name] = "not installed"
+    return versions
+
+
+@functools.lru_cache(maxsize=None)
+def git_revision():
+    """`HEAD`'s hash, with `+dirty` when the code has uncommitted changes.
+
+    Cached: the driver asks once before any work, so a run records the revision of
+    the code it loaded, not of whatever the tree holds when it finishes.
+    """
+    root = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+    try:
+        head = subprocess.check_output(["git", "rev-parse", "HEAD"], cwd=root,
+                                       stderr=subprocess.DEVNULL).decode().strip()
+        dirty = subprocess.check_output(["git", "status", "--porcelain", "--", "thesis_repro",
+                                         "run_experiments.py"], cwd=root,
+                                        stderr=subprocess.DEVNULL).decode().strip()
+    except (OSError, subprocess.CalledProcessError):
+        return "unknown"
+    return head + ("+dirty" if dirty else "")
+
+
+def cpu():
+    """The processor's name and the vector instructions TF's kernels may choose between."""
+    info = {"model": platform.processor() or "unknown", "vector_instructions": []}
+    try:
+        with open("/proc/cpuinfo") as handle:
+            lines = handle.read().splitlines()
+    except OSError:
+        return info
+    fields = dict(line.split(":", 1) for line in lines if ":" in line)
+    fields = {k.strip(): v.strip() for k, v in fields.items()}
+    flags = set(fields.get("flags", "").split())
+    info["model"] = fields.get("model name", info["model"])
+    info["vector_instructions"] = sorted(flags & {"avx", "avx2", "fma", "avx512f"})
+    return info
+
+
+def run_record(experiment_id, config, seed, quick, **extra):
+    """Config, seed, mode, package versions, git revision and machine of a run."""
+    from thesis_repro.models import numerics  # TF: imported late for the driver's quick errors
+    return dict(extra, experiment=experiment_id, seed=seed, quick=quick,
+                config=to_jsonable(config), packages=package_versions(),
+                git_revision=git_revision(), platform=platform.platform(), cpu=cpu(),
+                numerics_fingerprint=numerics.fingerprint(),
+                finished=time.strftime("%Y-%m-%dT%H:%M:%S%z"))
+
+
+def input_provenance(context):
+    """Seed, mode and revision of every input run, for this run's record."""
+    provenance = {}
+    for needed, folder in context.inputs.items():
+        record = read_json(os.path.join(folder, "run.json"))
+        provenance[needed] = {"folder": os.path.abspath(folder), "seed": record["seed"],
+                              "quick": record["quick"], "git_revision": record["git_revision"]}
+    return provenance
+
+
+def check_input_run(needed, folder, seed, quick):
+    """Refuse an input run that is missing, partial, or of another seed or mode."""
+    record_path = os.path.join(folder, "run.json")
+    if not os.path.isfile(record_path):
+        raise InputError("this experiment needs the results of %s in %s; run --experiment %s "
+                         "first with the same --out (or --inputs) and --quick" % (
+                             needed, folder, needed))
+    record = read_json(record_path)
+    mode = "--quick" if quick else "thesis settings"
+    made = (record.get("seed"), "--quick" if record.get("quick") else "thesis settings")
+    if made != (seed, mode) or record.get("only"):
+        raise InputError(
+            "the %s results in %s were made with seed %s at %s%s, this run needs seed %d at "
+            "%s; run: python run_experiments.py --experiment %s --seed %d%s --out %s" % (
+                needed, folder, made[0], made[1],
+                " for the units %s only" % ", ".join(record["only"]) if record.get("only")
+                else "", seed, mode, needed, seed, " --quick" if quick else "",
+                os.path.dirname(os.path.abspath(folder))))

@@ -1,0 +1,137 @@
+"""Resumable units: named jobs whose results are kept as JSON as each one finishes, and
+the end of a run (`finish`), which records the revisions its units were computed with."""
+import dataclasses
+import functools
+import glob
+import multiprocessing
+import os
+import signal
+import time
+from typing import Any, Mapping, Tuple
+
+from thesis_repro.experiments.common.json_files import read_json, write_json
+from thesis_repro.experiments.common.run_records import git_revision, input_provenance, run_record
+from thesis_repro.progress import time_left
+
+UNITS = ".units"  # inside a staging folder: one JSON per finished unit, and the manifest
+MANIFEST = "manifest.json"
+PARTIAL = "partial"  # inside UNITS: one folder per unfinished unit that keeps its progress
+
+
+def _unit_path(out_dir, name):
+    return os.path.join(out_dir, UNITS, name.replace("/", "--") + ".json")
+
+
+def finished_units(out_dir):
+    return [read_json(p) for p in sorted(glob.glob(os.path.join(out_dir, UNITS, "*.json")))
+            if os.path.basename(p) != MANIFEST]
+
+
+def partial_dir(out_dir, name):
+    """The folder where unit `name` may keep its progress until it finishes.
+
+    An interrupted run keeps it with its staging folder, and the same command resumes
+    from it; it is removed with the rest of the run's bookkeeping when the run finishes.
+    """
+    return os.path.join(out_dir, UNITS, PARTIAL, name.replace("/", "--"))
+
+
+def partial_units(out_dir):
+    """The units that have kept progress in `partial_dir` (a non-empty folder)."""
+    root = os.path.join(out_dir, UNITS, PARTIAL)
+    return sorted(name for name in (os.listdir(root) if os.path.isdir(root) else ())
+                  if os.listdir(os.path.join(root, name)))
+
+
+def _run_unit(job, out_dir, revision):
+    result = job()
+    write_json(_unit_path(out_dir, job.name), {"name": job.name, "result": result,
+                                               "git_revision": revision})
+    return job.name
+
+
+def _ignore_interrupts():
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the driver's to handle
+
+
+def _imap(function, jobs, workers):
+    """`function(job)` for every job, yielding as each finishes, on `workers` processes."""
+    if workers > 1 and len(jobs) > 1:
+        with multiprocessing.get_context("spawn").Pool(
+                min(workers, len(jobs)), initializer=_ignore_interrupts) as pool:
+            yield from pool.imap_unordered(function, jobs, chunksize=1)
+    else:
+        yield from map(function, jobs)
+
+
+@dataclasses.dataclass(frozen=True)
+class Finished:
+    """What `run_units` hands back: the jobs that ran (those `--only` chose, in their
+    order) and each one's result, read back from its file (`finished[job]`)."""
+    jobs: Tuple[Any, ...]
+    results: Mapping[str, Any]
+
+    def __getitem__(self, job):
+        return self.results[job.name]
+
+
+def unit_of(job):
+    """The `--only` name a job belongs to: its `unit`, or its `name` if it has none."""
+    return getattr(job, "unit", job.name)
+
+
+def chosen(context, jobs):
+    """The jobs whose unit `context.only` names, all of them if it names none."""
+    return tuple(job for job in jobs if not context.only or unit_of(job) in context.only)
+
+
+def run_units(context, jobs):
+    """Run the jobs that `context.only` chooses (all if it is empty) and that have not
+    finished in `context.out_dir` yet; return them with their results (`Finished`).
+
+    A job is a picklable callable with a unique `name` and a `cost` (its expected share
+    of the work, for the estimate of the time left), and optionally the `unit` that
+    `--only` names it by (several jobs may share one); it carries its own seeds, so its
+    result does not depend on `workers` or on what ran before it. Each result is read
+    back from its JSON file, so that a resumed run computes with exactly the numbers of
+    an uninterrupted one.
+    """
+    ran = chosen(context, jobs)
+    if len(ran) < len(jobs):
+        context.log("--only %s: %d of %d units" % (",".join(context.only), len(ran),
+                                                   len(jobs)))
+    os.makedirs(os.path.join(context.out_dir, UNITS), exist_ok=True)
+    todo = [job for job in ran if not os.path.isfile(_unit_path(context.out_dir, job.name))]
+    if len(todo) < len(ran):
+        context.log("resuming: %d of %d units already finished" % (len(ran) - len(todo),
+                                                                  len(ran)))
+    total = sum(job.cost for job in todo)
+    costs = {job.name: job.cost for job in todo}
+    done, started = 0.0, time.time()
+    run_one = functools.partial(_run_unit, out_dir=context.out_dir, revision=git_revision())
+    for count, name in enumerate(_imap(run_one, todo, context.workers), start=1):
+        done += costs[name]
+        context.log("unit %s finished (%d of %d this run): %s" % (
+            name, count, len(todo), time_left(started, done, total)))
+    return Finished(jobs=ran, results={
+        job.name: read_json(_unit_path(context.out_dir, job.name))["result"] for job in ran})
+
+
+def finish(context, metrics, plot, **record):
+    """The end of every run: `metrics.json`, `run.json` and, for a whole run, the figures.
+
+    Args:
+      context: the run's `RunContext`.
+      metrics: the run's scores, plain JSON data.
+      plot: `plot(out_dir)`, the experiment's figure drawing (skipped with `--only`).
+      **record: further entries of `run.json` (sample counts, timings, ...).
+    """
+    write_json(os.path.join(context.out_dir, "metrics.json"), metrics)
+    unit_revisions = sorted({u["git_revision"] for u in finished_units(context.out_dir)})
+    write_json(os.path.join(context.out_dir, "run.json"), run_record(
+        context.experiment_id, context.config, context.seed, context.quick,
+        only=list(context.only), inputs=input_provenance(context),
+        unit_git_revisions=unit_revisions, workers=context.workers, **record))
+    if not context.only:
+        plot(context.out_dir)
+        context.log("experiment %s: figures drawn" % context.experiment_id)
