@@ -1,5 +1,5 @@
 # The two commands of the README.
-.PHONY: all test env
+.PHONY: all test env quick-reference
 
 # Create the environment, then run every experiment at thesis settings.
 all: env
@@ -8,6 +8,12 @@ all: env
 # Create the environment if it is missing, then run the test suite.
 test: env
 	.venv/bin/python -m pytest tests
+
+# Rewrite the regression tests' quick reference in results/quick/ (and only this does):
+# every experiment at quick sizes, then the quick 5.2.1 sweep over seeds 1-2.
+quick-reference: env
+	.venv/bin/python run_experiments.py --experiment all --quick --workers 2 --overwrite --out results/quick
+	.venv/bin/python run_experiments.py --experiment 5.2.1 --quick --seeds 1-2 --overwrite --out results/quick
 
 env:
 	bash scripts/setup_env.sh

@@ -13,6 +13,7 @@ An interrupted run (Ctrl-C, a kill) keeps its finished units; the same command a
 resumes at the first unfinished one (--no-resume starts over).
 """
 import argparse
+import contextlib
 import dataclasses
 import os
 import signal
@@ -20,17 +21,28 @@ import sys
 import time
 
 DEFAULT_OUT = "results"
-QUICK_OUT = os.path.join("results", "quick")
+# Quick runs go to a scratch folder that git ignores; the regression tests' reference in
+# results/quick/ is rewritten only by `make quick-reference`, which names it with --out.
+QUICK_OUT = os.path.join("runs", "quick")
 ONLY_OUT = "only"  # --only writes under <results>/only/ unless --out says otherwise
+EXIT_INTERRUPTED = 130  # Ctrl-C (128 + SIGINT), as shells report it
+EXIT_TERMINATED = 143  # SIGTERM (128 + SIGTERM)
 
 
 class Terminated(Exception):
     """SIGTERM, raised in the main process so that the run ends like Ctrl-C."""
 
 
+class Parser(argparse.ArgumentParser):
+    """argparse, but a bad option is one line (the usage is what --help prints)."""
+
+    def error(self, message):
+        self.exit(2, "%s: error: %s (see --help)\n" % (self.prog, message))
+
+
 def parse_args(argv):
-    parser = argparse.ArgumentParser(prog="run_experiments.py", description=__doc__,
-                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser = Parser(prog="run_experiments.py", description=__doc__,
+                    formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--experiment", required=True,
                         help="thesis experiment id: 5.2.1, a prefix such as 5.2, or all")
     parser.add_argument("--quick", action="store_true",
@@ -171,6 +183,9 @@ def plan(args, ids, skip_finished=False):
             seed=seed, quick=args.quick, out_dir=targets[i], inputs=inputs, only=only,
             workers=args.workers)
         if not args.plot_only and not set(module.REQUIRES) & set(ids[:position]):
+            if module.REQUIRES:
+                context.log("%s: checking every file it reads in %s" % (
+                    i, ", ".join(inputs.values())))
             module.check_inputs(context)  # its inputs exist already: check every file now
         contexts.append((module, context))
     return contexts
@@ -191,32 +206,54 @@ def redraw(module, context):
     if record.get("only"):
         raise common.UsageError("%s holds a partial run (--only %s) and has no figures to "
                                 "redraw" % (context.out_dir, ",".join(record["only"])))
-    with output_folders.staged_copy(context.out_dir) as copy:
+    with output_folders.staged_copy(context.out_dir, context.log) as copy:
         try:
             module.plot(copy)
         except common.StoredFileError as error:  # name the stored file, not its copy
             raise common.StoredFileError(str(error).replace(copy, context.out_dir))
         except (KeyError, IndexError, TypeError, ValueError) as error:
             raise common.StoredFileError(
-                "the stored results in %s cannot be drawn (%s: %s); rerun the experiment, "
-                "or restore its files with git checkout" % (
-                    context.out_dir, error.__class__.__name__, error))
+                "the stored results in %s cannot be drawn (%s: %s); rerun the experiment%s" % (
+                    context.out_dir, error.__class__.__name__, error,
+                    json_files.restore_hint(context.out_dir)))
     context.log("redrew the figures of %s in %s" % (context.experiment_id, context.out_dir))
 
 
 def execute(args, contexts):
+    """Run (or redraw) each planned experiment, each folder held by this run alone."""
     from thesis_repro.experiments.common import output_folders, run_records
     from thesis_repro.models import numerics
-    run_records.git_revision()  # the revision of the code this run loaded,
-    numerics.fingerprint()  # and how this machine rounds, both asked once before any work
-    for module, context in contexts:
-        if args.plot_only:
-            redraw(module, context)
-            continue
-        with output_folders.staged_output(context.out_dir, manifest(context), context.log,
-                                  resume=not args.no_resume) as staging:
+    with contextlib.ExitStack() as held:
+        for _, context in contexts:  # the one-writer locks first, then the folders again:
+            held.enter_context(output_folders.hold(context.out_dir))
+            if not args.plot_only:  # a run that finished meanwhile has filled them
+                output_folders.check_target(context.out_dir, args.overwrite)
+        run_records.git_revision()  # the revision of the code this run loaded,
+        numerics.fingerprint()  # and how this machine rounds, both asked before any work
+        for module, context in contexts:
+            if args.plot_only:
+                redraw(module, context)
+            else:
+                run_one(args, module, context)
+
+
+def run_one(args, module, context):
+    """One experiment into a staging folder that becomes its results folder at the end."""
+    from thesis_repro.experiments import common
+    from thesis_repro.experiments.common import output_folders
+    with output_folders.staged_output(context.out_dir, manifest(context), context.log,
+                                      resume=not args.no_resume) as staging:
+        try:
             module.run(dataclasses.replace(context, out_dir=staging))
-        context.log("results of %s in %s" % (context.experiment_id, context.out_dir))
+        except Exception as error:
+            if not common.is_disk_full(error):
+                raise
+            raise common.UsageError(
+                "the disk is full: no space left on the device of %s while %s wrote its "
+                "results (%s); free some space and run the same command again" % (
+                    staging, context.experiment_id, output_folders.reason(error)
+                    if isinstance(error, OSError) else error.__class__.__name__))
+    context.log("results of %s in %s" % (context.experiment_id, context.out_dir))
 
 
 def sweep(args):
@@ -261,10 +298,10 @@ def main(argv=None):
             execute(args, plan(args, chosen_ids(args)))
     except UsageError as error:  # one line, no usage: the options were fine, the paths not
         parser.exit(2, "%s: error: %s\n" % (parser.prog, error))
-    except (KeyboardInterrupt, Terminated):
+    except (KeyboardInterrupt, Terminated) as stop:
         sys.stderr.write("run_experiments.py: interrupted; the results folders are as they "
                          "were before this run\n")
-        return 130
+        return EXIT_TERMINATED if isinstance(stop, Terminated) else EXIT_INTERRUPTED
     finally:
         signal.signal(signal.SIGTERM, previous)
     return 0

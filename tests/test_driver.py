@@ -152,6 +152,7 @@ def _refused(capsys, argv):
     assert exit_info.value.code == 2
     err = capsys.readouterr().err
     assert "Traceback" not in err
+    assert len(err.strip().splitlines()) == 1, err  # argparse's too: no usage block
     return err
 
 
@@ -478,7 +479,7 @@ def test_sigterm_ends_in_one_line_and_a_kill_leaves_a_folder_the_next_run_remove
     _wait_for_a_unit(process)
     process.terminate()
     out, err = process.communicate(timeout=120)
-    assert process.returncode == 130, err
+    assert process.returncode == 143, err  # 128 + SIGTERM
     assert err.strip().splitlines()[-1].startswith("run_experiments.py: interrupted")
     assert "Traceback" not in err
     assert len(_staging(tmp_path)) == 1

@@ -28,8 +28,10 @@ STORED_FILES = {"5.2.1": ("metrics.json", "curves.json"),
                 "5.2.4": ("metrics.json", "histories.json", "maps.json"),
                 "E": ("metrics.json", "curves.json"),
                 "seeds": ("summary_5.2.1.json",), "output_init": ("metrics.json",)}
-COMMANDS = {"seeds": " ".join(["python run_experiments.py"] + SWEEP + ["--overwrite"])}
-COMMAND = "python run_experiments.py --experiment %s --quick --overwrite"
+# The reference moves only by the command that says it does (the Makefile's
+# quick-reference target: every experiment, then the quick sweep).
+COMMANDS = {"seeds": "make quick-reference"}
+COMMAND = "make quick-reference (for experiment %s)"
 
 
 def compare(fresh_path, stored_path, experiment):
@@ -53,6 +55,16 @@ FIXTURES = {"5.2.1": "quick_5_2_1", "5.2.2": "quick_5_2_2", "5.2.3": "quick_5_2_
 def test_a_fresh_quick_run_matches_the_stored_numbers(request, experiment, name):
     fresh = request.getfixturevalue(FIXTURES[experiment])
     compare(str(fresh / name), os.path.join(STORED, experiment, name), experiment)
+
+
+def test_the_reference_is_rewritten_only_by_the_make_target_with_the_tests_commands():
+    with open(os.path.join(ROOT, "Makefile")) as handle:
+        makefile = handle.read()
+    recipe = makefile.split("\nquick-reference:", 1)[1].split("\n\n", 1)[0]
+    assert "--experiment all --quick" in recipe and " ".join(SWEEP) in recipe
+    assert recipe.count("--out results/quick") == 2
+    import run_experiments
+    assert not run_experiments.QUICK_OUT.startswith("results")  # quick runs: scratch only
 
 
 def test_the_comparison_fails_on_a_changed_number(quick_5_2_1):

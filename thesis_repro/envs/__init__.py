@@ -6,7 +6,13 @@
   encoding.py    graph and vector encodings of a state (Fig 4.1)
   experience.py  random-policy experience buffers of any of them (Algorithm 5)
 
+  registry.py    their gym ids: importing this package registers them, so `gym.make(...)`
+                 builds any of them (the ids are listed there and in the README)
+
 The package names Environment 1's most used parts; import the others from their module.
 """
+from thesis_repro.envs import registry
 from thesis_repro.envs.maze import (ACTION_NAMES, LAYOUTS, NUM_ACTIONS, Maze,
                                     random_layout, step_cap)
+
+registry.register()

@@ -16,6 +16,7 @@ This file holds what they all speak of: the run context and the errors the drive
 reports in one line.
 """
 import dataclasses
+import errno
 from typing import Any, Mapping, Tuple
 
 from thesis_repro.progress import Progress
@@ -30,6 +31,14 @@ class StoredFileError(UsageError):
 
 class InputError(UsageError):
     pass
+
+
+def is_disk_full(error):
+    """Whether `error` says the disk is full: `OSError` ENOSPC, or TensorFlow's
+    `ResourceExhaustedError` from a checkpoint write (its message says so)."""
+    if isinstance(error, OSError) and error.errno == errno.ENOSPC:
+        return True
+    return "No space left on device" in str(error)
 
 
 @dataclasses.dataclass(frozen=True)

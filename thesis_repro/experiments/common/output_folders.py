@@ -1,18 +1,65 @@
 """Output folders: a run writes a staging folder that becomes `results/<id>/` only when it
 has finished; `--plot-only` redraws a copy that replaces the folder only when it is drawn."""
 import contextlib
+import errno
 import fcntl
 import glob
 import os
 import shutil
+import sys
 import tempfile
+import time
 
-from thesis_repro.experiments.common import StoredFileError, UsageError
+from thesis_repro.experiments.common import StoredFileError, UsageError, is_disk_full
 from thesis_repro.experiments.common.json_files import read_json, write_json
 from thesis_repro.experiments.common.units import (MANIFEST, UNITS, finished_units,
                                                    partial_units)
 
 NOTES = "README.md"  # a results folder's hand-written notes, kept across reruns
+LOCK = ".%s.lock"  # beside results/<id>/: held by the one run that writes that folder
+
+
+def reason(error):
+    """An OS error in a few words: `'No space left on device: path'`."""
+    if error.strerror is None and is_disk_full(error):  # shutil.Error: a list of errors
+        return "No space left on device"
+    return "%s%s" % (error.strerror or error, ": %s" % error.filename if error.filename else "")
+
+
+def hold(out_dir):
+    """Take the one-writer lock of the results folder `out_dir` for this process.
+
+    The lock is an `fcntl` lock on `<parent>/.<id>.lock`, a fixed path whatever the run's
+    seed or options, which the OS releases when the process ends however it ends, so a
+    lock left by a dead process never blocks. The file says who holds it.
+
+    Returns the open lock file (close it to release the lock).
+
+    Raises:
+      UsageError: another live process holds it (named by its pid, start time and
+        command), or the folder's parent cannot be written.
+    """
+    parent, base = os.path.split(os.path.abspath(out_dir))
+    try:
+        os.makedirs(parent, exist_ok=True)
+        handle = open(os.path.join(parent, LOCK % base), "a+")
+    except OSError as error:
+        raise UsageError("cannot write results under %s (%s); choose another --out"
+                         % (parent, error.strerror))
+    try:
+        fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except OSError:
+        handle.seek(0)
+        holder = handle.read().strip() or "a run that has not yet said who it is"
+        handle.close()
+        raise UsageError("another run is writing %s (%s); wait for it to end, or choose "
+                         "another --out" % (out_dir, holder))
+    handle.seek(0)
+    handle.truncate()
+    handle.write("pid %d, started %s, command: %s\n" % (
+        os.getpid(), time.strftime("%Y-%m-%d %H:%M:%S"), " ".join(sys.argv)))
+    handle.flush()
+    return handle
 
 
 def check_target(out_dir, overwrite):
@@ -153,19 +200,33 @@ def staged_output(out_dir, manifest, log, resume=True):
 
 
 @contextlib.contextmanager
-def staged_copy(out_dir):
-    """Yield a copy of `out_dir` that replaces it only if the block succeeds (`--plot-only`)."""
+def staged_copy(out_dir, log):
+    """Yield a copy of `out_dir` that replaces it only if the block succeeds (`--plot-only`).
+
+    A copy left by a killed redraw is removed first, said in one line (the caller holds
+    the folder's lock, so no live redraw owns it). A file system that is read-only or
+    full gives a `UsageError` and leaves `out_dir` as it was.
+    """
     parent, base = os.path.split(os.path.abspath(out_dir))
-    staging = tempfile.mkdtemp(prefix=".redraw-%s-" % base, dir=parent)
-    copy = os.path.join(staging, base)
+    for stale in sorted(glob.glob(os.path.join(parent, ".redraw-%s-*" % base))):
+        shutil.rmtree(stale, ignore_errors=True)
+        log("removed %s, a copy left by an interrupted redraw" % stale)
+    staging = None
     try:
+        staging = tempfile.mkdtemp(prefix=".redraw-%s-" % base, dir=parent)
+        copy = os.path.join(staging, base)
         shutil.copytree(out_dir, copy)
         yield copy
-    except BaseException:
-        shutil.rmtree(staging, ignore_errors=True)
-        raise
-    _swap_in(copy, out_dir)
-    shutil.rmtree(staging, ignore_errors=True)
+        _swap_in(copy, out_dir)
+    except OSError as error:
+        if not (is_disk_full(error) or error.errno in (errno.EROFS, errno.EACCES,
+                                                       errno.EPERM)):
+            raise
+        raise UsageError("cannot redraw the figures in %s (%s); nothing was changed" % (
+            out_dir, reason(error)))
+    finally:
+        if staging is not None:
+            shutil.rmtree(staging, ignore_errors=True)
 
 
 def draw_figures(out_dir, figures):

@@ -1,5 +1,6 @@
 """Resumable units: named jobs whose results are kept as JSON as each one finishes, and
 the end of a run (`finish`), which records the revisions its units were computed with."""
+import ctypes
 import dataclasses
 import functools
 import glob
@@ -9,6 +10,7 @@ import signal
 import time
 from typing import Any, Mapping, Tuple
 
+from thesis_repro.experiments.common import UsageError, is_disk_full
 from thesis_repro.experiments.common.json_files import read_json, write_json
 from thesis_repro.experiments.common.run_records import git_revision, input_provenance, run_record
 from thesis_repro.progress import time_left
@@ -44,21 +46,47 @@ def partial_units(out_dir):
 
 
 def _run_unit(job, out_dir, revision):
-    result = job()
-    write_json(_unit_path(out_dir, job.name), {"name": job.name, "result": result,
-                                               "git_revision": revision})
+    try:
+        result = job()
+        write_json(_unit_path(out_dir, job.name), {"name": job.name, "result": result,
+                                                   "git_revision": revision})
+    except Exception as error:
+        if not is_disk_full(error):
+            raise
+        # One line, and one that survives the way back from a worker process (a TF error
+        # does not): TensorFlow's checkpoint writes end this way too.
+        raise UsageError("the disk is full: no space left on the device of %s while unit "
+                         "%s was writing its results; the finished units are kept there, "
+                         "free some space and run the same command again" % (out_dir,
+                                                                              job.name))
     return job.name
 
 
-def _ignore_interrupts():
+PR_SET_PDEATHSIG = 1  # prctl(2): the signal a process gets when its parent dies (Linux)
+
+
+def _die_with(parent):
+    """Pool initializer: a worker gets SIGKILL the moment the driver `parent` dies, however
+    it dies (SIGKILL included), so no worker outlives it or writes after it."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the driver's to handle
+    try:
+        ctypes.CDLL(None, use_errno=True).prctl(PR_SET_PDEATHSIG, signal.SIGKILL)
+    except (OSError, AttributeError):  # not Linux: fall back on the check below alone
+        pass
+    if os.getppid() != parent:  # the driver died before the signal was set
+        os._exit(1)
+
+
+def useful_workers(asked, units):
+    """Processes worth starting: no more than the units to run and the CPU cores."""
+    return max(1, min(asked, units, os.cpu_count() or 1))
 
 
 def _imap(function, jobs, workers):
     """`function(job)` for every job, yielding as each finishes, on `workers` processes."""
-    if workers > 1 and len(jobs) > 1:
+    if workers > 1:
         with multiprocessing.get_context("spawn").Pool(
-                min(workers, len(jobs)), initializer=_ignore_interrupts) as pool:
+                workers, initializer=_die_with, initargs=(os.getpid(),)) as pool:
             yield from pool.imap_unordered(function, jobs, chunksize=1)
     else:
         yield from map(function, jobs)
@@ -105,11 +133,15 @@ def run_units(context, jobs):
     if len(todo) < len(ran):
         context.log("resuming: %d of %d units already finished" % (len(ran) - len(todo),
                                                                   len(ran)))
+    workers = useful_workers(context.workers, len(todo))
+    if workers < context.workers:
+        context.log("--workers %d: %d unit(s) to run on %d core(s), so %d worker(s)" % (
+            context.workers, len(todo), os.cpu_count() or 1, workers))
     total = sum(job.cost for job in todo)
     costs = {job.name: job.cost for job in todo}
     done, started = 0.0, time.time()
     run_one = functools.partial(_run_unit, out_dir=context.out_dir, revision=git_revision())
-    for count, name in enumerate(_imap(run_one, todo, context.workers), start=1):
+    for count, name in enumerate(_imap(run_one, todo, workers), start=1):
         done += costs[name]
         context.log("unit %s finished (%d of %d this run): %s" % (
             name, count, len(todo), time_left(started, done, total)))
@@ -134,4 +166,6 @@ def finish(context, metrics, plot, **record):
         unit_git_revisions=unit_revisions, workers=context.workers, **record))
     if not context.only:
         plot(context.out_dir)
-        context.log("experiment %s: figures drawn" % context.experiment_id)
+        figures = len(glob.glob(os.path.join(context.out_dir, "*.png")))
+        context.log("experiment %s: %s" % (context.experiment_id, "%d figures drawn" % figures
+                                           if figures else "summary written, no figures"))
