@@ -20,6 +20,8 @@ import signal
 import sys
 import time
 
+from thesis_repro.configs import EPISODE_END, EPISODE_ENDS  # plain dataclasses: no TF, no gym
+
 DEFAULT_OUT = "results"
 # Quick runs go to a scratch folder that git ignores; the regression tests' reference in
 # results/quick/ is rewritten only by `make quick-reference`, which names it with --out.
@@ -72,6 +74,12 @@ def parse_args(argv):
                         help="remove the finished units of an interrupted run and start over")
     parser.add_argument("--workers", type=int, default=1,
                         help="processes that run units in parallel, 1 or more (default 1)")
+    parser.add_argument("--episode-end", default=None, choices=EPISODE_ENDS,
+                        help="what ends an imagined episode in a learned world, for the "
+                             "experiments that plan in one (5.2.2, 5.2.4, output_init): "
+                             "reward (the predicted reward), state (the imagined state "
+                             "reaches the target) or true (the true grid, stepped alongside, "
+                             "does); default %s" % EPISODE_END)
     parser.add_argument("--plot-only", action="store_true",
                         help="redraw the figures from stored results without training")
     args = parser.parse_args(argv)
@@ -139,9 +147,24 @@ def input_folders(args, module, made_now, targets, seed):
     return inputs
 
 
-def run_config(module, quick):
-    """The experiment's `Config` at thesis settings, or its quick sizes."""
-    return module.quick_config() if quick else module.Config()
+def run_config(module, args):
+    """The experiment's `Config` at thesis settings, or its quick sizes, with the
+    `--episode-end` reading if it plans in learned worlds."""
+    config = module.quick_config() if args.quick else module.Config()
+    if args.episode_end is not None and hasattr(module, "with_episode_end"):
+        config = module.with_episode_end(config, args.episode_end)
+    return config
+
+
+def check_episode_end(args, modules):
+    """Refuse `--episode-end` when none of the chosen experiments plans in a learned world."""
+    from thesis_repro.experiments import common
+    if args.episode_end is None or any(hasattr(m, "with_episode_end") for m in modules):
+        return
+    raise common.UsageError(
+        "--episode-end applies to the experiments that plan in learned worlds (5.2.2, "
+        "5.2.4, output_init, or a prefix or all that holds one); %s has none" % ", ".join(
+            m.EXPERIMENT_ID for m in modules))
 
 
 def chosen_ids(args):
@@ -166,7 +189,8 @@ def plan(args, ids, skip_finished=False):
     from thesis_repro.experiments.common import output_folders
     from thesis_repro.experiments.seeds import finished
     modules = {i: load(i) for i in ids}
-    run_configs = {i: run_config(modules[i], args.quick) for i in ids}
+    check_episode_end(args, modules.values())
+    run_configs = {i: run_config(modules[i], args) for i in ids}
     seed = configs.THESIS_SEED if args.seed is None else args.seed
     only = chosen_units(args, ids, modules[ids[0]], run_configs[ids[0]], seed)
     targets = {i: os.path.join(output_root(args), i) for i in ids}
@@ -276,7 +300,7 @@ def sweep(args):
         for i in ids:
             module = load(i)
             seeds.write_summary(root, seeds.summary(module, root, args.seeds, args.quick,
-                                                    run_config(module, args.quick)))
+                                                    run_config(module, args)))
         log("seeds: %d of %d done, summaries in %s: %s" % (
             count, len(args.seeds), os.path.join(root, seeds.FOLDER),
             time_left(started, count, len(args.seeds))))

@@ -13,6 +13,7 @@ Sec 5.2.2 and 5.2.4 differ only in what they step:
 """
 import numpy as np
 
+from thesis_repro import configs
 from thesis_repro.envs.encoding import vector_state
 
 
@@ -57,20 +58,56 @@ class TrueWorld(World):
         return self.state, self.maze.reward(after), after == self.maze.target
 
 
+# How an imagined episode ends (`configs.EPISODE_ENDS`; the thesis does not say, see
+# DEVIATIONS.md, Sec 5.2.2 and 5.2.4):
+#   reward  a step whose predicted reward is above the terminal threshold
+#   state   the imagined state has reached the target (`imagined_cell()`)
+#   true    the true grid, stepped alongside with the same actions, has reached it
+EPISODE_ENDS = configs.EPISODE_ENDS
+
+
+def check_episode_end(reading):
+    """`reading` if it is one of `EPISODE_ENDS`, else a ValueError that lists them."""
+    if reading not in EPISODE_ENDS:
+        raise ValueError("the episode end must be one of %s, got %r"
+                         % (", ".join(EPISODE_ENDS), reading))
+    return reading
+
+
 class ModelStepped(object):
     """What a learned world does on a step, for both halves of the thesis: the model
     predicts `s' = s + T(s, a)` and `r = R(s, a)`, and the state is left continuous.
 
-    A learned model has no `done`: a step whose predicted reward is above
-    `self.terminal_threshold` ends the episode (DEVIATIONS.md, Sec 5.2.2 and 5.2.4); the
-    DQN's step cap ends the others. A world mixes this in beside the world whose states
-    and start cells it shares (`LearnedWorld`, `LatentWorld`).
+    A learned model has no `done`; `episode_end` (one of `EPISODE_ENDS`) says what ends
+    an imagined episode, and the DQN's step cap ends the others. The true cell is
+    followed alongside with the same actions (`true_cell`), for the `true` reading. A
+    world mixes this in beside the world whose states and start cells it shares
+    (`LearnedWorld`, `LatentWorld`), which says where an imagined state is
+    (`imagined_cell`).
     """
+
+    def _ends_episodes(self, terminal_threshold, episode_end):
+        self.terminal_threshold = terminal_threshold
+        self.episode_end = check_episode_end(episode_end)
+        self.true_cell = tuple(self.maze.start)
+
+    def reset(self, cell=None):
+        self.true_cell = tuple(self.maze.start if cell is None else cell)
+        return super(ModelStepped, self).reset(cell)
 
     def step(self, action):
         next_states, rewards = self.model.predict(self.state[None], np.array([action]))
         self.state, reward = next_states[0], float(rewards[0])
-        return self.state, reward, reward > self.terminal_threshold
+        self.true_cell = self.maze.move(self.true_cell, action)
+        return self.state, reward, self.ended(reward)
+
+    def ended(self, reward):
+        """Whether the step just taken, with predicted reward `reward`, ends the episode."""
+        if self.episode_end == "reward":
+            return reward > self.terminal_threshold
+        if self.episode_end == "state":
+            return self.imagined_cell() == tuple(self.maze.target)
+        return self.true_cell == tuple(self.maze.target)
 
 
 class LearnedWorld(ModelStepped, World):
@@ -80,11 +117,12 @@ class LearnedWorld(ModelStepped, World):
       maze: the maze whose layout gives the start states.
       model: an `EnvironmentModel` (restored from a 5.2.1 checkpoint) of mazes of this
         size (`model.maze_size`) and object count.
-      terminal_threshold: the predicted reward above which a step ends the episode (the
-        environment's `terminal_threshold`).
+      terminal_threshold: the predicted reward above which a step ends the episode under
+        the `reward` reading (the environment's `terminal_threshold`).
+      episode_end: one of `EPISODE_ENDS`.
     """
 
-    def __init__(self, maze, model, terminal_threshold):
+    def __init__(self, maze, model, terminal_threshold, episode_end):
         if model.maze_size != maze.size or model.n_objects != maze.n_objects:
             raise ValueError(
                 "this model was trained on %sx%s mazes with %d objects and cannot stand in "
@@ -93,7 +131,12 @@ class LearnedWorld(ModelStepped, World):
                            maze.size, maze.n_objects))
         super(LearnedWorld, self).__init__(maze)
         self.model = model
-        self.terminal_threshold = terminal_threshold
+        self._ends_episodes(terminal_threshold, episode_end)
+
+    def imagined_cell(self):
+        """The cell the predicted agent node rounds to: the one whose centre is nearest,
+        coordinate by coordinate (a cell spans +-0.5 around its integer position)."""
+        return tuple(int(v) for v in np.floor(self.state[-1] + 0.5))
 
 
 class EncodedWorld(World):
@@ -139,13 +182,21 @@ class LatentWorld(ModelStepped, EncodedWorld):
     `r = R(z, a)`).
     """
 
-    def __init__(self, maze, model, terminal_threshold):
+    def __init__(self, maze, model, terminal_threshold, episode_end):
         super(LatentWorld, self).__init__(maze, model)
-        self.terminal_threshold = terminal_threshold
+        self._ends_episodes(terminal_threshold, episode_end)
 
     def position(self):
         """The imagined state itself: the flattened latent slots."""
         return self.vector(self.state).tolist()
+
+    def imagined_cell(self):
+        """The cell whose encoding `E(o)` is nearest (Euclidean, over every slot) to the
+        imagined latent, among the encodings of the room's 25 cells."""
+        cells = self.maze.free_cells()
+        codes = np.stack([self.vector(self.state_at(cell)) for cell in cells])
+        distances = np.linalg.norm(codes - self.vector(self.state)[None], axis=1)
+        return tuple(cells[int(np.argmin(distances))])
 
 
 class Replayed(object):

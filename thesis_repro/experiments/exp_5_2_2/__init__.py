@@ -17,6 +17,7 @@ Output under `out_dir`:
 """
 import dataclasses
 import os
+import time
 from typing import Tuple
 
 
@@ -34,6 +35,7 @@ from thesis_repro.experiments.maze_models import REGIMES, StoredModels, setting_
 from thesis_repro.models import KINDS
 from thesis_repro.models.checkpoints import CheckpointError
 from thesis_repro.planning import LearnedWorld, TrueWorld, shortest_path_lengths, value_iteration
+from thesis_repro.planning.worlds import check_episode_end
 from thesis_repro.planning.evaluation import score
 from thesis_repro.progress import Progress
 from thesis_repro.statistics import bootstrap_interval
@@ -52,6 +54,15 @@ class Config:
     layouts_per_job: int = 5  # how the generalisation work is split into units
     bootstrap_samples: int = 10000  # percentile bootstrap over mazes
     bootstrap_seed: int = 0
+    episode_end: str = configs.EPISODE_END  # what ends an imagined episode (planning.worlds)
+
+    def __post_init__(self):
+        check_episode_end(self.episode_end)
+
+
+def with_episode_end(config, episode_end):
+    """The config planning under the episode-end reading `episode_end` (`--episode-end`)."""
+    return dataclasses.replace(config, episode_end=episode_end)
 
 
 def quick_config():
@@ -93,26 +104,30 @@ def stored_models(context):
     return StoredModels.read(context.inputs[maze_models.EXPERIMENT_ID])
 
 
-def _world(maze, agent, models):
+def _world(maze, agent, models, episode_end):
     """What the DQN steps: the maze itself, or a learned model standing in for it."""
     if agent == "true":
         return TrueWorld(maze)
-    return LearnedWorld(maze, models[agent], terminal_threshold=maze.terminal_threshold)
+    return LearnedWorld(maze, models[agent], terminal_threshold=maze.terminal_threshold,
+                        episode_end=episode_end)
 
 
 def train_and_score(maze, v_star, agent_kind, models, config, seed, names, log=None,
                     summary_dir=None):
     """Train one DQN in its world and score it in the true maze against `v_star`."""
-    world = _world(maze, agent_kind, models)
+    world = _world(maze, agent_kind, models, config.episode_end)
     agent = DQNAgent(state_dim=vector_state(maze.state()[None]).shape[1],
                      num_actions=maze.action_space.n, config=config.dqn,
                      seed=seeding.derive_seed(seed, "dqn-init", *names))
+    started = time.time()
     history = train(agent, world, seeding.rng(seed, "dqn", *names), log=log,
                     label=" ".join(names), summary_dir=summary_dir)
+    seconds = time.time() - started  # the DQN's training, for run.json
     cap = step_cap(maze.size)  # greedy paths stop after 2 x cells steps
     evaluation = score(agent, TrueWorld(maze), world, v_star, config.dqn.gamma, cap)
     agent.close()
-    return {"scores": evaluation.scores, "history": history, "maps": evaluation.maps}
+    return {"scores": evaluation.scores, "history": history, "maps": evaluation.maps,
+            "training_seconds": seconds}
 
 
 class _Models(object):
@@ -280,7 +295,7 @@ def run(context):
     context.log("experiment 5.2.2: %d units (Fig 5.5 mazes and chunks of unseen mazes), %d "
                 "worker(s)" % (len(jobs), context.workers))
     done = units.run_units(context, jobs)
-    maps, histories, metrics = {}, {}, {}
+    maps, histories, metrics, seconds = {}, {}, {}, {}
     for job in (job for job in done.jobs if isinstance(job, MazeJob)):
         for regime, agents in done[job].items():
             key = setting_name(regime, job.layout_name)
@@ -288,12 +303,13 @@ def run(context):
                 metrics.setdefault(key, {})[agent] = outcome["scores"]
                 histories.setdefault(key, {})[agent] = outcome["history"]
                 maps.setdefault(key, {})[agent] = outcome["maps"]
+                seconds.setdefault(key, {})[agent] = outcome["training_seconds"]
     metrics["generalisation"] = generalisation_table(
         [(job, done[job]) for job in done.jobs if isinstance(job, UnseenJob)],
         context.config)
     write_json(os.path.join(context.out_dir, "maps.json"), maps)
     write_json(os.path.join(context.out_dir, "histories.json"), histories)
-    units.finish(context, metrics, plot)
+    units.finish(context, metrics, plot, dqn_training_seconds=seconds)
 
 
 SUMMARISED = {  # number over seeds -> how to read it from one DQN's scores on a Fig 5.5 maze

@@ -17,6 +17,7 @@ Output under `out_dir`:
 """
 import dataclasses
 import os
+import time
 
 import numpy as np
 
@@ -33,6 +34,7 @@ from thesis_repro.models.checkpoints import CheckpointError
 from thesis_repro.models.evaluation import reward_scores
 from thesis_repro.planning import EncodedWorld, LatentWorld, Replayed, value_iteration
 from thesis_repro.planning.evaluation import every_start, optimal_return, score
+from thesis_repro.planning.worlds import check_episode_end
 from thesis_repro.progress import Progress
 from thesis_repro.summaries import ScalarWriter
 
@@ -49,6 +51,15 @@ class Config:
     gap_window: int = 10  # the last episodes whose return gap is reported (Fig 6.23b's window)
     bootstrap_samples: int = 10000  # percentile bootstrap over seeds
     bootstrap_seed: int = 0
+    episode_end: str = configs.EPISODE_END  # what ends an imagined episode (planning.worlds)
+
+    def __post_init__(self):
+        check_episode_end(self.episode_end)
+
+
+def with_episode_end(config, episode_end):
+    """The config planning under the episode-end reading `episode_end` (`--episode-end`)."""
+    return dataclasses.replace(config, episode_end=episode_end)
 
 
 def quick_config():
@@ -120,15 +131,18 @@ def plan_and_score(job):
     maze, dqn = MiniGridMaze(), job.config.dqn
     model = job.models.load(job.seed, job.kind)
     try:
-        latent, real = LatentWorld(maze, model, maze.terminal_threshold), EncodedWorld(maze, model)
+        latent = LatentWorld(maze, model, maze.terminal_threshold, job.config.episode_end)
+        real = EncodedWorld(maze, model)
         replayed = Replayed(latent, real)  # the true return of every imagined episode
         agent = DQNAgent(state_dim=latent.vector(latent.state).size,
                          num_actions=maze.action_space.n, config=dqn,
                          seed=seeding.derive_seed(job.seed, "dqn-init", job.kind))
         summary_dir = os.path.join(job.out_dir, "tensorboard", job.name)
+        started = time.time()
         history = train(agent, replayed, seeding.rng(job.seed, "dqn", job.kind),
                         log=job.log, label=job.name,
                         summary_dir=os.path.join(summary_dir, "dqn"))
+        seconds = time.time() - started  # the DQN's training, for run.json
         history["true_returns"] = replayed.true_returns
         with ScalarWriter(os.path.join(summary_dir, "replayed")) as scalars:
             for episode, value in enumerate(replayed.true_returns, start=1):
@@ -145,7 +159,8 @@ def plan_and_score(job):
     scores = dict(evaluation.scores, every_start=starts, reward_model=rewards, return_gap=gap,
                   optimal_return=optimal_return(maze, v_star, dqn.gamma),
                   episodes_shorter_than_cap=shorter)
-    return {"scores": scores, "history": history, "maps": evaluation.maps}
+    return {"scores": scores, "history": history, "maps": evaluation.maps,
+            "training_seconds": seconds}
 
 
 SUMMARISED = {  # number over seeds -> how to read it from one unit's scores
@@ -185,7 +200,9 @@ def run(context):
         write_json(os.path.join(context.out_dir, name),
                    {job.name: results[job.name][key] for job in jobs})
     units.finish(context, metrics, plot,
-                 seeds=seeds_of(context.config.seed_count, context.seed))
+                 seeds=seeds_of(context.config.seed_count, context.seed),
+                 dqn_training_seconds={job.name: results[job.name]["training_seconds"]
+                                       for job in jobs})
 
 
 def plot(out_dir):

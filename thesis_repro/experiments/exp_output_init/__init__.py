@@ -49,6 +49,12 @@ class Config:
     planning: exp_5_2_2.Config = dataclasses.field(default_factory=exp_5_2_2.Config)
 
 
+def with_episode_end(config, episode_end):
+    """The config whose DQNs plan under the episode-end reading `episode_end`."""
+    return dataclasses.replace(config, planning=exp_5_2_2.with_episode_end(config.planning,
+                                                                           episode_end))
+
+
 def quick_config():
     return Config(models=with_output_init(exp_5_2_1.quick_config(), OUTPUT_INIT),
                   planning=exp_5_2_2.quick_config())
