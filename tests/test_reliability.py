@@ -192,8 +192,7 @@ def test_a_redraw_on_a_read_only_or_full_file_system_changes_nothing(capsys, mou
     reason = "Read-only file system" if file_system == "read-only" else "No space left"
     assert reason in err and str(point) in err
     assert _tree(results) == before
-    assert sorted(os.listdir(str(point))) == sorted(["E"] + (
-        [output_folders.LOCK % "E"] if file_system == "full" else []))
+    assert os.listdir(str(point)) == ["E"]  # no copy, and the lock went with the run
 
 
 # ---------------------------------------------------------------------------- full disk

@@ -26,40 +26,72 @@ def reason(error):
     return "%s%s" % (error.strerror or error, ": %s" % error.filename if error.filename else "")
 
 
+class FolderLock(object):
+    """The one-writer lock of a results folder, held while the file is open; `close()` (or
+    the end of a `with` block) removes the file and releases the lock."""
+
+    def __init__(self, path, handle):
+        self.path, self._handle = path, handle
+
+    def close(self):
+        if not self._handle.closed:
+            os.remove(self.path)  # first, so that a waiting run locks a new file
+            self._handle.close()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+
 def hold(out_dir):
     """Take the one-writer lock of the results folder `out_dir` for this process.
 
     The lock is an `fcntl` lock on `<parent>/.<id>.lock`, a fixed path whatever the run's
     seed or options, which the OS releases when the process ends however it ends, so a
-    lock left by a dead process never blocks. The file says who holds it.
+    lock left by a dead process never blocks. The file says who holds it, and is removed
+    when the lock is released.
 
-    Returns the open lock file (close it to release the lock).
+    Returns a `FolderLock`.
 
     Raises:
       UsageError: another live process holds it (named by its pid, start time and
         command), or the folder's parent cannot be written.
     """
     parent, base = os.path.split(os.path.abspath(out_dir))
-    try:
-        os.makedirs(parent, exist_ok=True)
-        handle = open(os.path.join(parent, LOCK % base), "a+")
-    except OSError as error:
-        raise UsageError("cannot write results under %s (%s); choose another --out"
-                         % (parent, error.strerror))
-    try:
-        fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
-    except OSError:
-        handle.seek(0)
-        holder = handle.read().strip() or "a run that has not yet said who it is"
-        handle.close()
-        raise UsageError("another run is writing %s (%s); wait for it to end, or choose "
-                         "another --out" % (out_dir, holder))
+    path = os.path.join(parent, LOCK % base)
+    while True:
+        try:
+            os.makedirs(parent, exist_ok=True)
+            handle = open(path, "a+")
+        except OSError as error:
+            raise UsageError("cannot write results under %s (%s); choose another --out"
+                             % (parent, error.strerror))
+        try:
+            fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            handle.seek(0)
+            holder = handle.read().strip() or "a run that has not yet said who it is"
+            handle.close()
+            raise UsageError("another run is writing %s (%s); wait for it to end, or "
+                             "choose another --out" % (out_dir, holder))
+        if _same_file(handle, path):
+            break
+        handle.close()  # its holder removed it as we locked it: lock the new one
     handle.seek(0)
     handle.truncate()
     handle.write("pid %d, started %s, command: %s\n" % (
         os.getpid(), time.strftime("%Y-%m-%d %H:%M:%S"), " ".join(sys.argv)))
     handle.flush()
-    return handle
+    return FolderLock(path, handle)
+
+
+def _same_file(handle, path):
+    try:
+        return os.fstat(handle.fileno()).st_ino == os.stat(path).st_ino
+    except FileNotFoundError:
+        return False
 
 
 def check_target(out_dir, overwrite):

@@ -1,0 +1,198 @@
+#!/usr/bin/env python
+"""The three episode-end readings side by side (issue "How an imagined episode ends").
+
+Reads the stored runs of 5.2.2 (seed 1, on the committed 5.2.1 models) and 5.2.4 (the five
+5.2.3 seeds) made with `--episode-end reward|state|true`, and writes
+`<results>/episode_end/readings.json` and `readings.md`: per reading, success and
+shortest paths, value error against exact V*, the largest max_a Q over the non-target
+cells (App F: "the maximum value it can have is -1"), and for 5.2.4 the mean gap between
+the predicted and the true return per episode (Fig 6.23b).
+
+  python scripts/episode_end_readings.py            # reads results/, writes results/episode_end/
+
+Where each reading's runs are: `<results>/episode_end/<reading>/<id>/`, and for the
+default reading of the run that made `<results>/<id>/` that folder itself.
+"""
+import argparse
+import json
+import math
+import os
+import sys
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, ROOT)
+
+from thesis_repro.configs import EPISODE_ENDS  # noqa: E402
+from thesis_repro.experiments.common.json_files import read_json, write_json  # noqa: E402
+
+FOLDER = "episode_end"
+PLANNERS = ("5.2.2", "5.2.4")
+KINDS = ("gnn", "nn")
+
+
+def run_folder(results, reading, experiment):
+    """The stored run of `experiment` under `reading`, or None if there is none."""
+    for folder in (os.path.join(results, FOLDER, reading, experiment),
+                   os.path.join(results, experiment)):
+        record = os.path.join(folder, "run.json")
+        if os.path.isfile(record) and read_json(record)["config"].get(
+                "episode_end", "reward") == reading:
+            return folder
+    return None
+
+
+def largest_value(grid, target):
+    """The largest `max_a Q` over the cells of a value map, the target cell left out."""
+    return max(v for y, row in enumerate(grid) for x, v in enumerate(row)
+               if v is not None and [x, y] != list(target))
+
+
+def fig_5_5_rows(folder):
+    """5.2.2 on the Fig 5.5 mazes: `{setting: {agent: numbers}}`."""
+    metrics, maps = (read_json(os.path.join(folder, name)) for name in ("metrics.json",
+                                                                       "maps.json"))
+    return {setting: {agent: dict(
+        reaches_target=scores["reaches_target"], optimal_path=scores["optimal_path"],
+        value_mae=scores["value_mae"],
+        largest_value=largest_value(maps[setting][agent]["values"],
+                                    maps[setting][agent]["target"]))
+        for agent, scores in agents.items() if agent in KINDS}
+        for setting, agents in metrics.items() if setting != "generalisation"}
+
+
+def unseen_rows(folder):
+    """5.2.2's unseen-maze table: `{pair: {agent: mean success, shortest, value error}}`."""
+    table = read_json(os.path.join(folder, "metrics.json"))["generalisation"]
+    return {pair: {agent: {name: row[name]["mean"] for name in (
+        "success_rate", "optimal_path_rate", "value_mae")}
+        for agent, row in data["summary"].items() if agent in KINDS}
+        for pair, data in table.items()}
+
+
+def latent_rows(folder):
+    """5.2.4 per model kind over its seeds: counts and means of the planning numbers."""
+    metrics, maps = (read_json(os.path.join(folder, name)) for name in ("metrics.json",
+                                                                       "maps.json"))
+    out = {}
+    for kind in KINDS:
+        units = sorted(u for u in metrics if u.endswith("/" + kind))
+        rows = [metrics[u] for u in units]
+        out[kind] = dict(
+            seeds=len(rows),
+            reaches_target_from_start=sum(r["reaches_target"] for r in rows),
+            optimal_path_from_start=sum(r["optimal_path"] for r in rows),
+            every_start_success_rate=_mean(r["every_start"]["success_rate"] for r in rows),
+            every_start_optimal_path_rate=_mean(r["every_start"]["optimal_path_rate"]
+                                                for r in rows),
+            value_mae=_mean(r["value_mae"] for r in rows),
+            largest_value=max(largest_value(maps[u]["values"], maps[u]["target"])
+                              for u in units),
+            return_gap_mean=_mean(r["return_gap"]["mean"] for r in rows),
+            return_gap_mean_absolute=_mean(r["return_gap"]["mean_absolute"] for r in rows),
+            episodes_shorter_than_cap=_mean(r["episodes_shorter_than_cap"] for r in rows))
+    return out
+
+
+def _mean(values):
+    values = list(values)
+    return sum(values) / len(values)
+
+
+def gather(results):
+    data = {"readings": {}, "folders": {}}
+    for reading in EPISODE_ENDS:
+        folders = {e: run_folder(results, reading, e) for e in PLANNERS}
+        data["folders"][reading] = {e: f and os.path.relpath(f, results)
+                                    for e, f in folders.items()}
+        entry = {}
+        if folders["5.2.2"]:
+            entry["5.2.2"] = {"fig_5_5": fig_5_5_rows(folders["5.2.2"]),
+                              "unseen": unseen_rows(folders["5.2.2"])}
+        if folders["5.2.4"]:
+            entry["5.2.4"] = latent_rows(folders["5.2.4"])
+        data["readings"][reading] = entry
+    return data
+
+
+def _cell(value):
+    if isinstance(value, bool):
+        return "yes" if value else "no"
+    if isinstance(value, float):
+        return "%.3g" % value if math.isfinite(value) else str(value)
+    return str(value)
+
+
+def markdown(data):
+    readings = [r for r in EPISODE_ENDS if data["readings"][r]]
+    lines = ["# How an imagined episode ends: the three readings side by side", "",
+             "Written by `scripts/episode_end_readings.py` from the stored runs (folders "
+             "relative to `results/`):", ""]
+    for reading in readings:
+        lines.append("- `%s`: %s" % (reading, ", ".join(
+            "%s in `%s`" % (e, f) for e, f in data["folders"][reading].items() if f)))
+    lines += ["", "## 5.2.2 on the Fig 5.5 mazes (seed 1)", "",
+              "Per DQN: reaches the target from the start / by a shortest path; value error "
+              "against V* (mean absolute, non-target cells); the largest max_a Q over the "
+              "non-target cells.", "",
+              "| setting | model | %s |" % " | ".join(readings),
+              "|---|---|%s" % ("---|" * len(readings))]
+    first = data["readings"][readings[0]].get("5.2.2", {}).get("fig_5_5", {})
+    for setting in sorted(first):
+        for kind in KINDS:
+            cells = []
+            for reading in readings:
+                row = data["readings"][reading].get("5.2.2", {}).get("fig_5_5", {}).get(
+                    setting, {}).get(kind)
+                cells.append("-" if row is None else "%s / %s, %s, %s" % tuple(
+                    _cell(row[k]) for k in ("reaches_target", "optimal_path", "value_mae",
+                                            "largest_value")))
+            lines.append("| %s | %s | %s |" % (setting, kind, " | ".join(cells)))
+    lines += ["", "## 5.2.2 on unseen random mazes (seed 1, 20 mazes a pair)", "",
+              "Per model: success rate, shortest-path rate, value error (means over the "
+              "mazes).", "",
+              "| pair | model | %s |" % " | ".join(readings),
+              "|---|---|%s" % ("---|" * len(readings))]
+    first = data["readings"][readings[0]].get("5.2.2", {}).get("unseen", {})
+    for pair in sorted(first):
+        for kind in KINDS:
+            cells = []
+            for reading in readings:
+                row = data["readings"][reading].get("5.2.2", {}).get("unseen", {}).get(
+                    pair, {}).get(kind)
+                cells.append("-" if row is None else "%s, %s, %s" % tuple(
+                    _cell(row[k]) for k in ("success_rate", "optimal_path_rate",
+                                            "value_mae")))
+            lines.append("| %s | %s | %s |" % (pair, kind, " | ".join(cells)))
+    names = ["seeds", "reaches_target_from_start", "optimal_path_from_start",
+             "every_start_success_rate", "every_start_optimal_path_rate", "value_mae",
+             "largest_value", "return_gap_mean", "return_gap_mean_absolute",
+             "episodes_shorter_than_cap"]
+    lines += ["", "## 5.2.4 in the latent worlds (the five 5.2.3 seeds)", "",
+              "Counts are seeds out of `seeds`; rates, errors and gaps are means over the "
+              "seeds; `largest_value` is the largest over the seeds; `return_gap_mean` is "
+              "the predicted minus the true return per episode.", "",
+              "| model | number | %s |" % " | ".join(readings),
+              "|---|---|%s" % ("---|" * len(readings))]
+    for kind in KINDS:
+        for name in names:
+            lines.append("| %s | %s | %s |" % (kind, name, " | ".join(
+                _cell(data["readings"][r]["5.2.4"][kind][name])
+                if "5.2.4" in data["readings"][r] else "-" for r in readings)))
+    return "\n".join(lines) + "\n"
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--results", default=os.path.join(ROOT, "results"))
+    args = parser.parse_args(argv)
+    data = gather(args.results)
+    out = os.path.join(args.results, FOLDER)
+    os.makedirs(out, exist_ok=True)
+    write_json(os.path.join(out, "readings.json"), data)
+    with open(os.path.join(out, "readings.md"), "w") as handle:
+        handle.write(markdown(data))
+    print("wrote %s" % os.path.join(out, "readings.md"))
+
+
+if __name__ == "__main__":
+    main()
