@@ -111,6 +111,22 @@ def test_a_seed_folder_of_other_settings_is_refused(tmp_path):
         seeds.finished(str(tmp_path / seeds.FOLDER / "seed_1" / "5.2.1"), 1, True, config)
 
 
+def test_a_summary_refuses_seeds_planned_under_different_episode_ends(tmp_path):
+    planned = {reading: exp_5_2_2.with_episode_end(exp_5_2_2.quick_config(), reading)
+               for reading in ("reward", "state")}
+    _seed_run(tmp_path, "5.2.2", 1, {}, planned["state"])
+    _seed_run(tmp_path, "5.2.2", 2, {}, planned["reward"])
+    with pytest.raises(common.UsageError, match="seed_1/5.2.2 holds a run planned under "
+                                                "--episode-end state, and this sweep plans "
+                                                "under reward"):
+        seeds.summary(exp_5_2_2, str(tmp_path), (1, 2), True, planned["reward"])
+    ablation = exp_output_init.with_episode_end(exp_output_init.quick_config(), "true")
+    _seed_run(tmp_path, "output_init", 1, {}, ablation)
+    with pytest.raises(common.UsageError, match="under --episode-end true.*under state"):
+        seeds.finished(str(tmp_path / seeds.FOLDER / "seed_1" / "output_init"), 1, True,
+                       exp_output_init.with_episode_end(ablation, "state"))
+
+
 def test_an_interrupted_sweep_goes_on_at_its_first_unfinished_seed(
         capsys, tmp_path, monkeypatch, quick_seeds):
     shutil.copytree(str(quick_seeds), str(tmp_path / seeds.FOLDER))

@@ -60,14 +60,33 @@ def finished(out_dir, seed, quick, config):
     if not os.path.isfile(record_path):
         return None
     record = read_json(record_path)
-    if (record.get("seed"), record.get("quick"), record.get("config"), record.get("only")) != (
-            seed, quick, to_jsonable(config), []):
+    stored, wanted = record.get("config"), to_jsonable(config)
+    if _episode_end(stored) != _episode_end(wanted):
+        raise common.UsageError(
+            "%s holds a run planned under --episode-end %s, and this sweep plans under %s: "
+            "seeds planned under different readings are not summarised together; pass "
+            "--overwrite to run it again, or choose another --out" % (
+                out_dir, _episode_end(stored) or "reward (before the option existed)",
+                _episode_end(wanted)))
+    if (record.get("seed"), record.get("quick"), stored, record.get("only")) != (
+            seed, quick, wanted, []):
         raise common.UsageError(
             "%s holds a run of other settings (seed %s, %s, or another config); pass "
             "--overwrite to run the sweep again, or move that folder away" % (
                 out_dir, record.get("seed"), "--quick" if record.get("quick") else
                 "thesis settings"))
     return record
+
+
+def _episode_end(config):
+    """The episode-end reading a run's config plans under (planning.worlds), found at any
+    depth (the ablation's sits in its `planning`); None for a config that does not plan."""
+    if not isinstance(config, dict):
+        return None
+    if "episode_end" in config:
+        return config["episode_end"]
+    found = [_episode_end(value) for value in config.values()]
+    return next((f for f in found if f is not None), None)
 
 
 def summary(module, root, seeds, quick, config):
