@@ -14,7 +14,6 @@ Where each reading's runs are: `<results>/episode_end/<reading>/<id>/`, and for 
 default reading of the run that made `<results>/<id>/` that folder itself.
 """
 import argparse
-import json
 import math
 import os
 import sys
@@ -122,6 +121,28 @@ def _cell(value):
     return str(value)
 
 
+def _section(title, text, first_columns, readings):
+    """A section's heading, its text and its table's head: the given columns, a reading each."""
+    columns = list(first_columns) + list(readings)
+    return ["", "## " + title, "", text, "", "| %s |" % " | ".join(columns),
+            "|%s" % ("---|" * len(columns))]
+
+
+def _planning_rows(data, readings, part, layout, keys):
+    """One table row per (maze, model) of 5.2.2's `part`, a cell per reading."""
+    def row_of(reading, maze, kind):
+        tables = data["readings"][reading].get("5.2.2", {}).get(part, {})
+        return tables.get(maze, {}).get(kind)
+    lines = []
+    for maze in sorted(data["readings"][readings[0]].get("5.2.2", {}).get(part, {})):
+        for kind in KINDS:
+            cells = [row_of(reading, maze, kind) for reading in readings]
+            lines.append("| %s | %s | %s |" % (maze, kind, " | ".join(
+                "-" if row is None else layout % tuple(_cell(row[k]) for k in keys)
+                for row in cells)))
+    return lines
+
+
 def markdown(data):
     readings = [r for r in EPISODE_ENDS if data["readings"][r]]
     lines = ["# How an imagined episode ends: the three readings side by side", "",
@@ -130,49 +151,28 @@ def markdown(data):
     for reading in readings:
         lines.append("- `%s`: %s" % (reading, ", ".join(
             "%s in `%s`" % (e, f) for e, f in data["folders"][reading].items() if f)))
-    lines += ["", "## 5.2.2 on the Fig 5.5 mazes (seed 1)", "",
-              "Per DQN: reaches the target from the start / by a shortest path; value error "
-              "against V* (mean absolute, non-target cells); the largest max_a Q over the "
-              "non-target cells.", "",
-              "| setting | model | %s |" % " | ".join(readings),
-              "|---|---|%s" % ("---|" * len(readings))]
-    first = data["readings"][readings[0]].get("5.2.2", {}).get("fig_5_5", {})
-    for setting in sorted(first):
-        for kind in KINDS:
-            cells = []
-            for reading in readings:
-                row = data["readings"][reading].get("5.2.2", {}).get("fig_5_5", {}).get(
-                    setting, {}).get(kind)
-                cells.append("-" if row is None else "%s / %s, %s, %s" % tuple(
-                    _cell(row[k]) for k in ("reaches_target", "optimal_path", "value_mae",
-                                            "largest_value")))
-            lines.append("| %s | %s | %s |" % (setting, kind, " | ".join(cells)))
-    lines += ["", "## 5.2.2 on unseen random mazes (seed 1, 20 mazes a pair)", "",
-              "Per model: success rate, shortest-path rate, value error (means over the "
-              "mazes).", "",
-              "| pair | model | %s |" % " | ".join(readings),
-              "|---|---|%s" % ("---|" * len(readings))]
-    first = data["readings"][readings[0]].get("5.2.2", {}).get("unseen", {})
-    for pair in sorted(first):
-        for kind in KINDS:
-            cells = []
-            for reading in readings:
-                row = data["readings"][reading].get("5.2.2", {}).get("unseen", {}).get(
-                    pair, {}).get(kind)
-                cells.append("-" if row is None else "%s, %s, %s" % tuple(
-                    _cell(row[k]) for k in ("success_rate", "optimal_path_rate",
-                                            "value_mae")))
-            lines.append("| %s | %s | %s |" % (pair, kind, " | ".join(cells)))
+    lines += _section(
+        "5.2.2 on the Fig 5.5 mazes (seed 1)",
+        "Per DQN: reaches the target from the start / by a shortest path; value error "
+        "against V* (mean absolute, non-target cells); the largest max_a Q over the "
+        "non-target cells.", ("setting", "model"), readings)
+    lines += _planning_rows(data, readings, "fig_5_5", "%s / %s, %s, %s", (
+        "reaches_target", "optimal_path", "value_mae", "largest_value"))
+    lines += _section(
+        "5.2.2 on unseen random mazes (seed 1, 20 mazes a pair)",
+        "Per model: success rate, shortest-path rate, value error (means over the mazes).",
+        ("pair", "model"), readings)
+    lines += _planning_rows(data, readings, "unseen", "%s, %s, %s", (
+        "success_rate", "optimal_path_rate", "value_mae"))
     names = ["seeds", "reaches_target_from_start", "optimal_path_from_start",
              "every_start_success_rate", "every_start_optimal_path_rate", "value_mae",
              "largest_value", "return_gap_mean", "return_gap_mean_absolute",
              "episodes_shorter_than_cap"]
-    lines += ["", "## 5.2.4 in the latent worlds (the five 5.2.3 seeds)", "",
-              "Counts are seeds out of `seeds`; rates, errors and gaps are means over the "
-              "seeds; `largest_value` is the largest over the seeds; `return_gap_mean` is "
-              "the predicted minus the true return per episode.", "",
-              "| model | number | %s |" % " | ".join(readings),
-              "|---|---|%s" % ("---|" * len(readings))]
+    lines += _section(
+        "5.2.4 in the latent worlds (the five 5.2.3 seeds)",
+        "Counts are seeds out of `seeds`; rates, errors and gaps are means over the seeds; "
+        "`largest_value` is the largest over the seeds; `return_gap_mean` is the predicted "
+        "minus the true return per episode.", ("model", "number"), readings)
     for kind in KINDS:
         for name in names:
             lines.append("| %s | %s | %s |" % (kind, name, " | ".join(

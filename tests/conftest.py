@@ -8,6 +8,18 @@ sys.path.insert(0, os.path.dirname(os.path.dirname(__file__)))  # run_experiment
 import pytest  # noqa: E402
 
 
+def refused(capsys, argv):
+    """The driver's refusal of `argv`: exit status 2 and one line on stderr, no traceback
+    (argparse's errors too: no usage block). Returns that line."""
+    import run_experiments
+    with pytest.raises(SystemExit) as exit_info:
+        run_experiments.main(argv)
+    assert exit_info.value.code == 2
+    err = capsys.readouterr().err
+    assert "Traceback" not in err and len(err.strip().splitlines()) == 1, err
+    return err
+
+
 def quick_run(root, experiment):
     """A `--quick` driver run of `experiment` (seed 1) into `root`; its results folder."""
     import run_experiments

@@ -11,15 +11,17 @@ import pytest
 import tensorflow as tf
 
 import run_experiments
-from thesis_repro.experiments import IMPLEMENTED, REGISTRY, common, exp_5_2_1, load, select
-from thesis_repro.experiments.seeds import SWEPT
+from conftest import refused
+from thesis_repro.experiments import (IMPLEMENTED, REGISTRY, common, exp_5_2_1, load,
+                                      select)
 from thesis_repro.experiments.common import output_folders, units
-from thesis_repro.progress import Progress
 from thesis_repro.experiments.exp_5_2_1 import figures as figures_5_2_1
 from thesis_repro.experiments.exp_5_2_2 import figures as figures_5_2_2
 from thesis_repro.experiments.exp_5_2_3 import figures as figures_5_2_3
 from thesis_repro.experiments.exp_5_2_4 import figures as figures_5_2_4
 from thesis_repro.experiments.exp_appendix_e import figures as figures_e
+from thesis_repro.experiments.seeds import SWEPT
+from thesis_repro.progress import Progress
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 SETTINGS = exp_5_2_1.unit_names(exp_5_2_1.Config(), seed=1)
@@ -146,16 +148,6 @@ def test_plot_only_redraws_every_figure_byte_for_byte(quick_5_2_2, quick_5_2_4, 
         assert not [p for p in os.listdir(str(copy.parent)) if p.startswith(".")]
 
 
-def _refused(capsys, argv):
-    with pytest.raises(SystemExit) as exit_info:
-        run_experiments.main(argv)
-    assert exit_info.value.code == 2
-    err = capsys.readouterr().err
-    assert "Traceback" not in err
-    assert len(err.strip().splitlines()) == 1, err  # argparse's too: no usage block
-    return err
-
-
 ACCEPTED = ", ".join(IMPLEMENTED)
 
 
@@ -173,7 +165,7 @@ ACCEPTED = ", ".join(IMPLEMENTED)
      "--only and --plot-only cannot be combined"),
 ])
 def test_bad_input_gets_a_clear_message(capsys, tmp_path, argv, message):
-    err = _refused(capsys, argv + ["--out", str(tmp_path)])
+    err = refused(capsys, argv + ["--out", str(tmp_path)])
     assert message in err
     assert os.listdir(str(tmp_path)) == []
 
@@ -229,7 +221,7 @@ def test_a_later_experiment_reads_stored_models_without_the_earlier_ones_code(la
 def test_bad_output_folders_are_refused(capsys, tmp_path, make_out, message):
     out = make_out(tmp_path)
     before = sorted(os.listdir(str(tmp_path)))
-    err = _refused(capsys, ["--experiment", "5.2.1", "--quick", "--out", out])
+    err = refused(capsys, ["--experiment", "5.2.1", "--quick", "--out", out])
     assert message in err
     assert sorted(os.listdir(str(tmp_path))) == before
 
@@ -238,7 +230,7 @@ def test_existing_results_are_not_half_overwritten(capsys, tmp_path):
     target = tmp_path / "5.2.1"
     target.mkdir()
     (target / "metrics.json").write_text("{}")
-    err = _refused(capsys, ["--experiment", "5.2.1", "--quick", "--out", str(tmp_path)])
+    err = refused(capsys, ["--experiment", "5.2.1", "--quick", "--out", str(tmp_path)])
     assert "already holds results; pass --overwrite" in err
     assert os.listdir(str(target)) == ["metrics.json"]
 
@@ -282,7 +274,7 @@ def test_overwriting_replaces_the_results_and_keeps_the_notes(tmp_path):
 
 
 def test_plot_only_needs_a_finished_run(capsys, tmp_path):
-    err = _refused(capsys, ["--experiment", "5.2.1", "--plot-only", "--out", str(tmp_path)])
+    err = refused(capsys, ["--experiment", "5.2.1", "--plot-only", "--out", str(tmp_path)])
     assert "run.json is missing" in err
 
 
@@ -297,7 +289,7 @@ def test_plot_only_on_damaged_results_changes_nothing(capsys, quick_5_2_1, copy_
     folder = copy_results(quick_5_2_1)
     damage(folder)
     before = {p.name: p.read_bytes() for p in folder.iterdir() if p.is_file()}
-    err = _refused(capsys, ["--experiment", "5.2.1", "--plot-only", "--out", str(folder.parent)])
+    err = refused(capsys, ["--experiment", "5.2.1", "--plot-only", "--out", str(folder.parent)])
     assert len(err.strip().splitlines()) == 1
     assert __import__("re").search(message, err), err
     assert {p.name: p.read_bytes() for p in folder.iterdir() if p.is_file()} == before
@@ -324,7 +316,7 @@ def test_quick_5_2_2_writes_value_maps_and_the_generalisation_table(quick_5_2_2)
 
 
 def test_5_2_2_without_the_models_of_5_2_1_is_refused(capsys, tmp_path):
-    err = _refused(capsys, ["--experiment", "5.2.2", "--quick", "--out", str(tmp_path)])
+    err = refused(capsys, ["--experiment", "5.2.2", "--quick", "--out", str(tmp_path)])
     assert "needs the results of 5.2.1" in err
     assert os.listdir(str(tmp_path)) == []
 
@@ -337,7 +329,7 @@ def test_5_2_2_without_the_models_of_5_2_1_is_refused(capsys, tmp_path):
 ])
 def test_5_2_2_refuses_models_of_another_seed_or_mode(capsys, tmp_path, quick_5_2_1, options,
                                                       message):
-    err = _refused(capsys, ["--experiment", "5.2.2", "--inputs", str(quick_5_2_1.parent),
+    err = refused(capsys, ["--experiment", "5.2.2", "--inputs", str(quick_5_2_1.parent),
                             "--out", str(tmp_path)] + options)
     assert message in err
     assert os.listdir(str(tmp_path)) == []
@@ -355,7 +347,7 @@ def test_5_2_2_checks_every_checkpoint_before_it_starts(capsys, tmp_path, quick_
     models = copy_results(quick_5_2_1)
     damage(models / "checkpoints")
     out = tmp_path / "out"
-    err = _refused(capsys, ["--experiment", "5.2.2", "--quick", "--inputs",
+    err = refused(capsys, ["--experiment", "5.2.2", "--quick", "--inputs",
                             str(models.parent), "--out", str(out)])
     assert __import__("re").search(message, err), err
     assert not out.exists()
@@ -366,7 +358,7 @@ def test_5_2_4_checks_every_checkpoint_of_5_2_3_before_it_starts(capsys, tmp_pat
     models = copy_results(quick_5_2_3)
     (models / "checkpoints" / "seed_2" / "gnn" / "model.ckpt.index").unlink()
     out = tmp_path / "out"
-    err = _refused(capsys, ["--experiment", "5.2.4", "--quick", "--inputs",
+    err = refused(capsys, ["--experiment", "5.2.4", "--quick", "--inputs",
                             str(models.parent), "--out", str(out)])
     assert __import__("re").search("no checkpoint at .*seed_2/gnn/model.ckpt", err), err
     assert not out.exists()
@@ -382,7 +374,7 @@ def test_only_runs_the_named_units_without_figures(capsys, tmp_path, quick_5_2_1
     assert _json(out / "curves.json")["fixed_3x3_2_rooms"] == \
         _json(quick_5_2_1 / "curves.json")["fixed_3x3_2_rooms"]  # a unit does not depend on others
     capsys.readouterr()
-    err = _refused(capsys, ["--experiment", "5.2.1", "--plot-only", "--out", str(tmp_path)])
+    err = refused(capsys, ["--experiment", "5.2.1", "--plot-only", "--out", str(tmp_path)])
     assert "holds a partial run (--only fixed_3x3_2_rooms)" in err
 
 

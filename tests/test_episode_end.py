@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 import run_experiments
+from conftest import refused
 from thesis_repro import configs
 from thesis_repro.envs import LAYOUTS, Maze
 from thesis_repro.envs.minigrid import GOAL, MiniGridMaze
@@ -122,15 +123,6 @@ def test_a_reading_outside_the_three_is_refused_by_the_worlds_and_the_configs():
     assert exp_5_2_2.Config().episode_end == configs.EPISODE_END
 
 
-def _refused(capsys, argv):
-    with pytest.raises(SystemExit) as exit_info:
-        run_experiments.main(argv)
-    assert exit_info.value.code == 2
-    err = capsys.readouterr().err
-    assert "Traceback" not in err and len(err.strip().splitlines()) == 1, err
-    return err
-
-
 @pytest.mark.parametrize("argv, message", [
     (["--experiment", "5.2.2", "--episode-end", "target"],
      "argument --episode-end: invalid choice: 'target' (choose from 'reward', 'state', "
@@ -141,7 +133,7 @@ def _refused(capsys, argv):
 ])
 def test_bad_episode_end_options_get_one_line_and_write_nothing(capsys, tmp_path, argv,
                                                                 message):
-    err = _refused(capsys, argv + ["--quick", "--out", str(tmp_path)])
+    err = refused(capsys, argv + ["--quick", "--out", str(tmp_path)])
     assert message in err
     assert os.listdir(str(tmp_path)) == []
 

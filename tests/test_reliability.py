@@ -13,6 +13,7 @@ import gym
 import pytest
 
 import run_experiments
+from conftest import refused
 from thesis_repro.experiments.common import output_folders
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
@@ -23,16 +24,6 @@ def _driver(argv, **kwargs):
     return subprocess.Popen([sys.executable, "run_experiments.py"] + argv, cwd=ROOT,
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                             universal_newlines=True, **kwargs)
-
-
-def _refused(capsys, argv):
-    """The driver's one-line refusal (exit 2) of `argv`."""
-    with pytest.raises(SystemExit) as exit_info:
-        run_experiments.main(argv)
-    assert exit_info.value.code == 2
-    err = capsys.readouterr().err
-    assert "Traceback" not in err and len(err.strip().splitlines()) == 1, err
-    return err
 
 
 def _wait_for(predicate, seconds, what):
@@ -63,14 +54,14 @@ def test_a_second_run_on_a_folder_that_a_live_run_writes_is_refused_with_its_nam
     lock = tmp_path / (output_folders.LOCK % "E")
     _wait_for(lambda: lock.exists() and "pid %d" % first.pid in lock.read_text(), 60,
               "the first run's lock")
-    err = _refused(capsys, QUICK_E + ["--seed", "2", "--out", str(tmp_path)])
+    err = refused(capsys, QUICK_E + ["--seed", "2", "--out", str(tmp_path)])
     assert "another run is writing %s" % (tmp_path / "E") in err
     assert "pid %d, started " % first.pid in err and "command: run_experiments.py" in err
     _, first_err = first.communicate(timeout=300)
     assert first.returncode == 0, first_err
     assert json.loads((tmp_path / "E" / "run.json").read_text())["seed"] == 1
     # The first run has ended: its lock no longer blocks, and its results are kept.
-    err = _refused(capsys, QUICK_E + ["--seed", "2", "--out", str(tmp_path)])
+    err = refused(capsys, QUICK_E + ["--seed", "2", "--out", str(tmp_path)])
     assert "already holds results" in err
 
 
@@ -188,7 +179,7 @@ def test_a_redraw_on_a_read_only_or_full_file_system_changes_nothing(capsys, mou
     if file_system == "read-only":
         mounted.read_only()
     before = _tree(results)
-    err = _refused(capsys, ["--experiment", "E", "--plot-only", "--out", str(point)])
+    err = refused(capsys, ["--experiment", "E", "--plot-only", "--out", str(point)])
     reason = "Read-only file system" if file_system == "read-only" else "No space left"
     assert reason in err and str(point) in err
     assert _tree(results) == before
@@ -232,7 +223,7 @@ def test_a_full_disk_while_the_figures_are_drawn_is_one_line(capsys, tmp_path, m
     def full(out_dir):
         raise OSError(28, "No space left on device", os.path.join(out_dir, "fig_E_3.png"))
     monkeypatch.setattr(figures, "draw_all", full)
-    err = _refused(capsys, ["--experiment", "E", "--quick", "--out", str(tmp_path)])
+    err = refused(capsys, ["--experiment", "E", "--quick", "--out", str(tmp_path)])
     assert "the disk is full" in err and "fig_E_3.png" in err
     assert not (tmp_path / "E").exists()
 
@@ -254,7 +245,7 @@ def test_a_stored_number_that_is_not_finite_is_refused_naming_file_and_key(
     node[int(last) if isinstance(node, list) else last] = float("nan")
     (results / name).write_text(json.dumps(data))
     before = _tree(results)
-    err = _refused(capsys, ["--experiment", experiment, "--plot-only", "--out",
+    err = refused(capsys, ["--experiment", experiment, "--plot-only", "--out",
                             str(results.parent)])
     assert "%s holds a number that is not finite at key %s" % (results / name, key) in err
     assert "git checkout" not in err  # a copy outside the repository
