@@ -160,6 +160,7 @@ def test_one_seed_gives_identical_numbers(quick_5_2_3, tmp_path):
                                   models=StoredLatentModels.read(str(quick_5_2_3)),
                                   out_dir=str(out), log=Progress())()
     first, second = run_once(tmp_path / "a"), run_once(tmp_path / "b")
-    assert first == second
+    assert first.pop("training_seconds") > 0 and second.pop("training_seconds") > 0
+    assert first == second  # everything but the time it took
     assert len(first["history"]["true_returns"]) == exp_5_2_4.quick_config().dqn.episodes
     assert first["maps"]["values"] != first["maps"]["v_star"]
