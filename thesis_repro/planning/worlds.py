@@ -185,6 +185,7 @@ class LatentWorld(ModelStepped, EncodedWorld):
     def __init__(self, maze, model, terminal_threshold, episode_end):
         super(LatentWorld, self).__init__(maze, model)
         self._ends_episodes(terminal_threshold, episode_end)
+        self._cell_codes = None  # (cells, their encodings), made at the first `state` end
 
     def position(self):
         """The imagined state itself: the flattened latent slots."""
@@ -193,8 +194,10 @@ class LatentWorld(ModelStepped, EncodedWorld):
     def imagined_cell(self):
         """The cell whose encoding `E(o)` is nearest (Euclidean, over every slot) to the
         imagined latent, among the encodings of the room's 25 cells."""
-        cells = self.maze.free_cells()
-        codes = np.stack([self.vector(self.state_at(cell)) for cell in cells])
+        if self._cell_codes is None:  # once: the encoder does not change
+            cells = self.maze.free_cells()
+            self._cell_codes = (cells, np.stack([self.vector(self.state_at(c)) for c in cells]))
+        cells, codes = self._cell_codes
         distances = np.linalg.norm(codes - self.vector(self.state)[None], axis=1)
         return tuple(cells[int(np.argmin(distances))])
 
