@@ -40,6 +40,41 @@ def run_folder(results, reading, experiment):
     return None
 
 
+def sweep_summary(results, reading):
+    """5.2.2's seed-sweep summary planned under `reading` (its first finished seed says
+    which), as `(folder, summary)`, or `(None, None)` if there is none."""
+    for root in (os.path.join(results, FOLDER, reading), results):
+        path = os.path.join(root, "seeds", "summary_5.2.2.json")
+        if not os.path.isfile(path):
+            continue
+        summary = read_json(path)
+        first = summary["seeds_finished"][0]
+        record = read_json(os.path.join(root, "seeds", "seed_%d" % first, "5.2.2", "run.json"))
+        if record["config"].get("episode_end", "reward") == reading:
+            return os.path.dirname(path), summary
+    return None, None
+
+
+def sweep_rows(summary):
+    """Per (maze or pair, model) of the sweep: the seeds with a shortest path (Fig 5.5's
+    mazes) or the mean success rate (unseen mazes), and the mean value error, with the
+    seed count and the 95% intervals of the means."""
+    over, seeds = summary["over_seeds"], len(summary["seeds_finished"])
+    per_seed = [summary["per_seed"][str(n)] for n in summary["seeds_finished"]]
+    fig_5_5 = {setting: {kind: dict(
+        seeds=seeds, optimal_path_seeds=sum(int(s[setting][kind]["optimal_path"])
+                                            for s in per_seed),
+        value_mae=over[setting][kind]["value_mae"]["mean"],
+        value_mae_ci95=over[setting][kind]["value_mae"]["ci95"])
+        for kind in KINDS} for setting in over if setting != "generalisation"}
+    unseen = {pair: {kind: dict(
+        seeds=seeds, success_rate=rows[kind]["success_rate"]["mean"],
+        success_rate_ci95=rows[kind]["success_rate"]["ci95"],
+        value_mae=rows[kind]["value_mae"]["mean"]) for kind in KINDS}
+        for pair, rows in over["generalisation"].items()}
+    return {"fig_5_5": fig_5_5, "unseen": unseen}
+
+
 def largest_value(grid, target):
     """The largest `max_a Q` over the cells of a value map, the target cell left out."""
     return max(v for y, row in enumerate(grid) for x, v in enumerate(row)
@@ -109,6 +144,10 @@ def gather(results):
                               "unseen": unseen_rows(folders["5.2.2"])}
         if folders["5.2.4"]:
             entry["5.2.4"] = latent_rows(folders["5.2.4"])
+        sweep, summary = sweep_summary(results, reading)
+        if sweep:
+            entry["sweep"] = sweep_rows(summary)
+            data["folders"][reading]["sweep"] = os.path.relpath(sweep, results)
         data["readings"][reading] = entry
     return data
 
@@ -143,6 +182,35 @@ def _planning_rows(data, readings, part, layout, keys):
     return lines
 
 
+def _sweep_section(data, readings):
+    """5.2.2 over the seeds of the sweep, a column per reading that has one."""
+    if not readings:
+        return []
+    def cell(reading, part, maze, kind, layout):
+        row = data["readings"][reading]["sweep"][part][maze][kind]
+        return layout(row)
+    lines = _section(
+        "5.2.2 over the seeds of the sweep",
+        "Fig 5.5's mazes: the seeds whose DQN reaches the target by a shortest path, of the "
+        "seeds finished; the mean value error [95% bootstrap interval]. Unseen mazes: the "
+        "mean success rate [95% interval] and the mean value error over the seeds. Each "
+        "seed's models are its own (trained by the sweep).", ("maze", "model"), readings)
+    first = data["readings"][readings[0]]["sweep"]
+    for part, layout in (
+            ("fig_5_5", lambda r: "%d of %d, %s [%s, %s]" % (
+                r["optimal_path_seeds"], r["seeds"], _cell(r["value_mae"]),
+                _cell(r["value_mae_ci95"][0]), _cell(r["value_mae_ci95"][1]))),
+            ("unseen", lambda r: "%s [%s, %s], %s" % (
+                _cell(r["success_rate"]), _cell(r["success_rate_ci95"][0]),
+                _cell(r["success_rate_ci95"][1]), _cell(r["value_mae"])))):
+        for maze in sorted(first[part]):
+            for kind in KINDS:
+                lines.append("| %s%s | %s | %s |" % (
+                    "unseen " if part == "unseen" else "", maze, kind,
+                    " | ".join(cell(r, part, maze, kind, layout) for r in readings)))
+    return lines
+
+
 def markdown(data):
     readings = [r for r in EPISODE_ENDS if data["readings"][r]]
     lines = ["# How an imagined episode ends: the three readings side by side", "",
@@ -150,7 +218,8 @@ def markdown(data):
              "relative to `results/`):", ""]
     for reading in readings:
         lines.append("- `%s`: %s" % (reading, ", ".join(
-            "%s in `%s`" % (e, f) for e, f in data["folders"][reading].items() if f)))
+            "%s in `%s`" % ("the 5.2.2 seed sweep" if e == "sweep" else e, f)
+            for e, f in data["folders"][reading].items() if f)))
     lines += _section(
         "5.2.2 on the Fig 5.5 mazes (seed 1)",
         "Per DQN: reaches the target from the start / by a shortest path; value error "
@@ -164,6 +233,7 @@ def markdown(data):
         ("pair", "model"), readings)
     lines += _planning_rows(data, readings, "unseen", "%s, %s, %s", (
         "success_rate", "optimal_path_rate", "value_mae"))
+    lines += _sweep_section(data, [r for r in readings if "sweep" in data["readings"][r]])
     names = ["seeds", "reaches_target_from_start", "optimal_path_from_start",
              "every_start_success_rate", "every_start_optimal_path_rate", "value_mae",
              "largest_value", "return_gap_mean", "return_gap_mean_absolute",
