@@ -3,9 +3,11 @@ import json
 import os
 import subprocess
 import sys
+import warnings
 
 import matplotlib.figure
 import matplotlib.image
+import matplotlib.pyplot
 import numpy as np
 import pytest
 import tensorflow as tf
@@ -88,12 +90,32 @@ class _Drawn(object):
         self.figures = {}
         original = matplotlib.figure.Figure.savefig
 
+        self.unlabelled = {}
+
         def savefig(figure, path, **kwargs):
             name = os.path.splitext(os.path.basename(str(path)))[0]
             self.figures[name] = [len(ax.lines) + len(ax.collections) + len(ax.images)
                                   + len(ax.patches) for ax in figure.axes]
+            self.unlabelled[name] = [problem for ax in figure.axes
+                                     for problem in _unlabelled(ax)]
             return original(figure, path, **kwargs)
         monkeypatch.setattr(matplotlib.figure.Figure, "savefig", savefig)
+
+
+def _unlabelled(ax):
+    """What a reader cannot name on `ax`: a colour bar without its one label, or a data
+    axis without an x or a y label. An image panel without ticks (an observation, a mask)
+    is exempt when its title says what it shows."""
+    bar = getattr(ax, "_colorbar", None)
+    if bar is not None:
+        label = ax.get_ylabel() if bar.orientation == "vertical" else ax.get_xlabel()
+        return [] if label.strip() else ["colour bar without a label"]
+    image_panel = ax.images and (not ax.axison or not (ax.get_xticks().size
+                                                       or ax.get_yticks().size))
+    if image_panel:
+        return [] if ax.get_title().strip() else ["image panel without a title"]
+    return ["%s axis without a label (%r)" % (axis, ax.get_title()) for axis, label in (
+        ("x", ax.get_xlabel()), ("y", ax.get_ylabel())) if not label.strip()]
 
 
 def _inked_share(path):
@@ -108,12 +130,13 @@ def _inked_share(path):
 # curve panel, a scatter per slot with its colour bar, the image and a mask per slot
 # with its colour bar, one PCA scatter with its colour bar; 5.2.4: the loss and the
 # returns, a value map and V*, each with its colour bar; E: the image, the graph and the
-# node features with a colour bar, a scatter per slot, a curve panel per loss variant.
+# graph with its node inputs, a scatter per slot and the colour key, a curve panel per
+# loss variant.
 AXES = dict({name: 4 for name in figures_5_2_1.FIGURES}, fig_6_3=2,
             **{name: 8 for name in figures_5_2_2.FIGURES},
             fig_6_14=2, fig_6_18=2, fig_6_15=1, fig_6_19=1, fig_6_16=4, fig_6_20=4,
             fig_6_17=5, fig_6_21=5, fig_6_22=2, fig_6_23=2, fig_6_25=2, fig_6_24=4,
-            fig_6_26=4, fig_E_3=4, fig_E_4=5, fig_E_5=2)
+            fig_6_26=4, fig_E_3=3, fig_E_4=6, fig_E_5=2)
 FIGURE_MODULES = {"5.2.1": figures_5_2_1, "5.2.2": figures_5_2_2, "5.2.3": figures_5_2_3,
                   "5.2.4": figures_5_2_4, "E": figures_e}
 
@@ -124,12 +147,30 @@ def test_figures_draw_their_data(experiment, quick_5_2_2, quick_5_2_4, quick_E, 
     names = FIGURE_MODULES[experiment].FIGURES
     folder = copy_results(quick_5_2_2.parent / experiment)
     drawn = _Drawn(monkeypatch)
-    FIGURE_MODULES[experiment].draw_all(str(folder))
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        FIGURE_MODULES[experiment].draw_all(str(folder))
+    assert [str(w.message) for w in caught] == []  # matplotlib said nothing
     assert sorted(drawn.figures) == sorted(names)
     for name, artists in drawn.figures.items():
         assert len(artists) == AXES[name], name
         assert all(count > 0 for count in artists), (name, artists)  # no empty panel
         assert _inked_share(folder / (name + ".png")) > 0.03, name  # not a blank canvas
+        assert drawn.unlabelled[name] == [], name  # every axis and colour bar named
+
+
+def test_the_label_check_finds_an_unnamed_axis_and_colour_bar():
+    fig, axes = matplotlib.pyplot.subplots(1, 2)
+    axes[0].plot([0, 1], [0, 1])
+    axes[0].set_xlabel("epoch")
+    image = axes[1].imshow([[0, 1]])
+    axes[1].set_xlabel("x (cell)")
+    axes[1].set_ylabel("y (cell)")
+    fig.colorbar(image, ax=axes[1])
+    assert _unlabelled(axes[0]) == ["y axis without a label ('')"]
+    assert _unlabelled(axes[1]) == []
+    assert _unlabelled(fig.axes[-1]) == ["colour bar without a label"]
+    matplotlib.pyplot.close(fig)
 
 
 def test_plot_only_redraws_every_figure_byte_for_byte(quick_5_2_2, quick_5_2_4, quick_E,
@@ -172,7 +213,7 @@ def test_bad_input_gets_a_clear_message(capsys, tmp_path, argv, message):
 
 def test_every_thesis_experiment_is_implemented_with_the_protocol_the_driver_calls():
     assert list(REGISTRY) == ["5.2.1", "5.2.2", "5.2.3", "5.2.4", "E",  # SPEC section 0
-                              "output_init"]  # and the ablation beyond the thesis
+                              "output_init", "output_init_latent"]  # the ablation, 2 halves
     assert select("all") == list(IMPLEMENTED) == list(REGISTRY)
     protocol = ("EXPERIMENT_ID", "REQUIRES", "Config", "quick_config", "unit_names",
                 "check_inputs", "run", "plot")

@@ -139,13 +139,16 @@ def test_bad_episode_end_options_get_one_line_and_write_nothing(capsys, tmp_path
 
 
 def test_a_prefix_passes_the_reading_to_those_of_its_ids_that_plan(tmp_path):
-    args = run_experiments.parse_args(["--experiment", "5.2", "--quick", "--episode-end",
-                                       "state", "--out", str(tmp_path)])[1]
+    assert configs.EPISODE_END != "true"  # so the reading seen below is the option's
+    args = run_experiments.parse_args(["--experiment", "all", "--quick", "--episode-end",
+                                       "true", "--out", str(tmp_path)])[1]
     from thesis_repro.experiments import load
     configs_of = {i: run_experiments.run_config(load(i), args)
-                  for i in ("5.2.1", "5.2.2", "5.2.3", "5.2.4", "output_init")}
-    assert configs_of["5.2.2"].episode_end == configs_of["5.2.4"].episode_end == "state"
-    assert configs_of["output_init"].planning.episode_end == "state"
+                  for i in ("5.2.1", "5.2.2", "5.2.3", "5.2.4", "output_init",
+                            "output_init_latent")}
+    assert configs_of["5.2.2"].episode_end == configs_of["5.2.4"].episode_end == "true"
+    assert configs_of["output_init"].planning.episode_end == "true"
+    assert configs_of["output_init_latent"].planning.episode_end == "true"
     assert not hasattr(configs_of["5.2.1"], "episode_end")
     assert not hasattr(configs_of["5.2.3"], "episode_end")
 

@@ -103,6 +103,7 @@ class LatentModelConfig:
     action_nodes: str = "all"  # the one-hot action on every slot (C-SWM's copy_action)
     reward_model: bool = True  # Eq 4.7 in the loss (Eq 5.3); Appendix E has no reward
     batch_norm_decay: float = 0.9  # Fig 5.6's BatchNorm, as PyTorch's momentum 0.1 (C-SWM)
+    output_init: str = "zeros"  # Fig 4.2: the transition and reward MLPs' output layers
     # How, not what: train on each batch's distinct images and (image, action) pairs once
     # each (models/distinct.py), the same loss and gradient; worth it where images repeat.
     distinct_rows: bool = True

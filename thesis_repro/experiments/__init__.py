@@ -30,6 +30,7 @@ REGISTRY = {
     "5.2.4": "thesis_repro.experiments.exp_5_2_4",
     "E": "thesis_repro.experiments.exp_appendix_e",
     "output_init": "thesis_repro.experiments.exp_output_init",  # beyond the thesis: ablation
+    "output_init_latent": "thesis_repro.experiments.exp_output_init_latent",  # its pixel half
 }
 IMPLEMENTED = tuple(REGISTRY)
 

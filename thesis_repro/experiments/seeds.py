@@ -16,6 +16,7 @@ on at its first unfinished seed (and inside it at its first unfinished unit).
 """
 import os
 
+from thesis_repro import plots
 from thesis_repro.experiments import common
 from thesis_repro.experiments.common.json_files import read_json, to_jsonable, write_json
 
@@ -128,18 +129,19 @@ def summary_table(data, source):
              "in which it holds." % (
                  len(data["seeds_finished"]), len(data["seeds_requested"]),
                  ", ".join(map(str, data["seeds_finished"])) or "none",
-                 "quick" if data["quick"] else "thesis"), "",
-             "| where | number | mean | 95%% interval | min | max | %s |" % " | ".join(
-                 "seed %d" % seed for seed in data["seeds_finished"]),
-             "|---|---|---|---|---|---|%s" % ("---|" * len(data["seeds_finished"]))]
+                 "quick" if data["quick"] else "thesis"), ""]
     per_seed = [{(where, name): value for where, name, value in
                  _entries(data["per_seed"][str(seed)])} for seed in data["seeds_finished"]]
+    rows = []
     for where, name, entry in _entries(data["over_seeds"] or {}):
         stats = ["-"] * 4 if entry is None else [
             _number(entry["mean"]), "%s - %s" % tuple(map(_number, entry["ci95"])),
             _number(entry["min"]), _number(entry["max"])]
-        cells = [where, name] + stats + [_number(seed.get((where, name))) for seed in per_seed]
-        lines.append("| %s |" % " | ".join(cells))
+        rows.append([where, name] + stats + [_number(seed.get((where, name)))
+                                             for seed in per_seed])
+    lines += plots.markdown_table(
+        ["where", "number", "mean", "95% interval", "min", "max"]
+        + ["seed %d" % seed for seed in data["seeds_finished"]], rows)
     return "\n".join(lines) + "\n"
 
 

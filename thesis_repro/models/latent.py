@@ -66,7 +66,8 @@ class LatentWorldModel(Checkpointed):
                                              config.batch_norm_decay)
             self.encoder = ObjectEncoder(config.hidden_size, config.slot_dim)
             self.transition, reward = make_models(kind, config.slot_dim, num_actions,
-                                                  config.hidden_size, config.action_nodes)
+                                                  config.hidden_size, config.action_nodes,
+                                                  config.output_init)
             self.reward = reward if config.reward_model else None
             self.terms = TERMS if config.reward_model else TERMS[:3]
             self._build_training()

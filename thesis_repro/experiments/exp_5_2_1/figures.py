@@ -13,23 +13,32 @@
 """
 import os
 
-import matplotlib
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+from thesis_repro import plots
+from thesis_repro.envs import ACTION_NAMES, LAYOUTS
+from thesis_repro.envs.experience import load_buffer
+from thesis_repro.experiments.common.json_files import read_json
+from thesis_repro.experiments.common.output_folders import draw_figures
+from thesis_repro.experiments.maze_models import layout_of, setting_name
+from thesis_repro.models import KINDS
 
-from thesis_repro.envs import ACTION_NAMES, LAYOUTS  # noqa: E402
-from thesis_repro.envs.experience import load_buffer  # noqa: E402
-from thesis_repro.experiments.common.json_files import read_json  # noqa: E402
-from thesis_repro.experiments.common.output_folders import draw_figures  # noqa: E402
-from thesis_repro.experiments.maze_models import layout_of, setting_name  # noqa: E402
-from thesis_repro.models import KINDS  # noqa: E402
-
+plt = plots.plt
 KIND_LABELS = {"gnn": "GNN", "nn": "NN"}
 KIND_COLOURS = {"gnn": "tab:blue", "nn": "tab:orange"}
 PART_STYLES = {"transition": "-", "reward": "--"}
 OBJECT_COLOURS = {"obstacle": "black", "target": "tab:green", "agent": "tab:red"}
+# Predicted positions: the agent's many dots underneath, the static objects as hollow
+# shapes on top, so that neither hides the other; true positions as grey crosses.
+OBJECT_MARKERS = {"agent": dict(s=14, alpha=0.35, zorder=2, marker="o"),
+                  "target": dict(s=60, zorder=4, marker="D", facecolors="none",
+                                 linewidths=1.3),
+                  "obstacle": dict(s=90, zorder=3, marker="s", facecolors="none",
+                                   linewidths=1.3)}
+TRUE_MARKER = dict(s=50, marker="+", color="grey", linewidths=1.0, zorder=5,
+                   label="true positions")
+CURVE_LABELS = {"train_loss": ("training loss, sum over batches", "a) training loss"),
+                "test_error": ("test MSE (whole test set)", "b) test error")}
 
 
 def _layouts_of(out_dir, regime, size):
@@ -49,69 +58,78 @@ def _object_kinds(n_objects):
 
 
 def _grid(ax, size):
-    """Dotted lines at the discrete positions; y grows downwards as in the maze."""
+    """Dotted lines at the discrete positions, the axes named as cells."""
     for v in range(size):
         ax.axhline(v, color="grey", linestyle=":", linewidth=0.8, zorder=0)
         ax.axvline(v, color="grey", linestyle=":", linewidth=0.8, zorder=0)
-    ax.set_xlim(min(ax.get_xlim()[0], -0.5), max(ax.get_xlim()[1], size - 0.5))
-    low, high = sorted(ax.get_ylim())
-    ax.set_ylim(max(high, size - 0.5), min(low, -0.5))
-    ax.set_aspect("equal")
-    ax.set_xlabel("x")
-    ax.set_ylabel("y")
+    ax.set_xlabel(plots.CELL_AXES[0])
+    ax.set_ylabel(plots.CELL_AXES[1])
+
+
+def _shared_limits(axes, size):
+    """One x and y range for every panel of a figure: the grid, widened to every point
+    drawn; y downwards."""
+    lows = [min(ax.dataLim.x0, ax.dataLim.y0) for ax in axes] + [-0.5]
+    highs = [max(ax.dataLim.x1, ax.dataLim.y1) for ax in axes] + [size - 0.5]
+    low, high = min(lows) - 0.1, max(highs) + 0.1
+    for ax in axes:
+        ax.set_xlim(low, high)
+        ax.set_ylim(high, low)
 
 
 def draw_curves(out_dir, regime, size, path):
     """Fig 6.1, 6.6, 6.8, F.1: a row per maze, train loss (left) and test error (right)."""
     curves = read_json(os.path.join(out_dir, "curves.json"))
     names = _layouts_of(out_dir, regime, size)
-    fig, axes = plt.subplots(len(names), 2, figsize=(11, 3.6 * len(names)), squeeze=False)
+    fig, axes = plt.subplots(len(names), 2, figsize=(13, 3.8 * len(names)), squeeze=False)
     for row, name in enumerate(names):
-        for col, (key, title) in enumerate((("train_loss", "train loss (sum over batches)"),
-                                            ("test_error", "test error (whole test set)"))):
-            ax = axes[row, col]
-            for kind, history in curves[setting_name(regime, name)].items():
-                for part, style in PART_STYLES.items():
-                    values = history["%s_%s" % (key, part)]
-                    ax.plot(np.arange(1, len(values) + 1), values, style,
-                            color=KIND_COLOURS[kind], label="%s %s" % (KIND_LABELS[kind], part))
-            ax.set_yscale("log")
-            ax.set_xlabel("epoch")
-            ax.set_title("%s, %s maze: %s" % (name.replace("_", " "), regime, title))
-            ax.legend(fontsize=8)
+        for col, (key, (ylabel, title)) in enumerate(CURVE_LABELS.items()):
+            lines = [(history["%s_%s" % (key, part)], dict(
+                linestyle=style, color=KIND_COLOURS[kind],
+                label="%s %s" % (KIND_LABELS[kind], part)))
+                for kind, history in curves[setting_name(regime, name)].items()
+                for part, style in PART_STYLES.items()]
+            plots.loss_panel(axes[row, col], lines, ylabel, "%s: %s, %s maze" % (
+                title, name.replace("_", " "), regime))
     fig.tight_layout()
-    fig.savefig(path, dpi=90)
-    plt.close(fig)
+    plots.save(fig, path)
 
 
 def draw_predictions(out_dir, regime, size, path):
     """Fig 6.2, 6.7, 6.9, F.2: predicted next position of every object of every test sample."""
     names = _layouts_of(out_dir, regime, size)
-    fig, axes = plt.subplots(len(names), 2, figsize=(9, 4.5 * len(names)), squeeze=False)
+    fig, axes = plt.subplots(len(names), 2, figsize=(11, 4.6 * len(names)), squeeze=False)
     for row, name in enumerate(names):
         setting = setting_name(regime, name)
         for col, kind in enumerate(KINDS):
             ax = axes[row, col]
-            _, predicted, _ = _load(out_dir, setting, kind)
-            # the agent first, so that the static objects on the grid points stay visible
-            for index, obj in reversed(list(enumerate(_object_kinds(predicted.shape[1])))):
-                ax.scatter(predicted[:, index, 0], predicted[:, index, 1],
-                           s=14 if obj == "agent" else 6, alpha=0.5,
-                           color=OBJECT_COLOURS[obj], label=obj)
+            test, predicted, _ = _load(out_dir, setting, kind)
+            true = test["next_states"].reshape(-1, 2)
+            for index, obj in enumerate(_object_kinds(predicted.shape[1])):
+                _predicted(ax, predicted[:, index], obj)
+            ax.scatter(true[:, 0], true[:, 1], **TRUE_MARKER)
             _grid(ax, size)
             _object_legend(ax)
             ax.set_title("%s, %s maze, %s transition model"
                          % (name.replace("_", " "), regime, KIND_LABELS[kind]), fontsize=10)
+    _shared_limits(axes.reshape(-1), size)
     fig.tight_layout()
-    fig.savefig(path, dpi=90)
-    plt.close(fig)
+    plots.save(fig, path)
+
+
+def _predicted(ax, points, obj):
+    """The predicted positions `[n, 2]` of one object, in its colour and marker."""
+    style = dict(OBJECT_MARKERS[obj])
+    colour = "edgecolors" if style.get("facecolors") == "none" else "color"
+    style[colour] = OBJECT_COLOURS[obj]
+    ax.scatter(points[:, 0], points[:, 1], label="predicted " + obj, **style)
 
 
 def _object_legend(ax):
     """One legend entry per object kind (each object was drawn with its own call)."""
     handles, labels = ax.get_legend_handles_labels()
     unique = dict(zip(labels, handles))
-    ax.legend(unique.values(), unique.keys(), fontsize=8, loc="upper right")
+    plots.legend_outside(ax, handles=list(unique.values()), labels=list(unique.keys()))
 
 
 def _draw_maze(ax, layout):
@@ -144,36 +162,40 @@ def draw_outliers(out_dir, path, setting="fixed_3x3_2_rooms"):
                          KIND_LABELS[kind], before, ACTION_NAMES[test["actions"][worst]],
                          tuple(int(v) for v in true[-1]), guess[-1, 0], guess[-1, 1],
                          np.square(guess[-1] - true[-1]).sum()), fontsize=10)
-        ax.legend(fontsize=8, loc="upper right")
-    fig.tight_layout()
-    fig.savefig(path, dpi=90)
-    plt.close(fig)
+    _shared_limits(axes[0], layout["size"])
+    handles, labels = axes[0][0].get_legend_handles_labels()
+    plots.legend_below(fig, handles, labels, ncol=3)
+    fig.tight_layout(rect=(0, 0.07, 1, 1))
+    plots.save(fig, path)
 
 
 def draw_errors(out_dir, path, settings=("random_3x3_2_rooms", "random_5x5_2_rooms")):
-    """Fig F.5: every true next position joined to its prediction (random 2-room mazes)."""
+    """Fig F.5: every true next position joined to its prediction (random 2-room mazes):
+    the joining lines in orange under both, true positions hollow squares."""
     curves = read_json(os.path.join(out_dir, "curves.json"))
     settings = [s for s in settings if s in curves]
-    fig, axes = plt.subplots(len(settings), 2, figsize=(9, 4.5 * len(settings)), squeeze=False)
+    fig, axes = plt.subplots(len(settings), 2, figsize=(11, 4.6 * len(settings)), squeeze=False)
     for row, setting in enumerate(settings):
         size = layout_of(setting)["size"]
         for col, kind in enumerate(KINDS):
             ax = axes[row, col]
             test, predicted, _ = _load(out_dir, setting, kind)
             true = test["next_states"]
+            xs = np.stack([true[..., 0].reshape(-1), predicted[..., 0].reshape(-1)])
+            ys = np.stack([true[..., 1].reshape(-1), predicted[..., 1].reshape(-1)])
+            ax.plot(xs, ys, color="tab:orange", linewidth=1.2, alpha=0.8, zorder=1)
+            ax.plot([], [], color="tab:orange", label="true to predicted")
             for index, obj in enumerate(_object_kinds(true.shape[1])):
-                xs = np.stack([true[:, index, 0], predicted[:, index, 0]])
-                ys = np.stack([true[:, index, 1], predicted[:, index, 1]])
-                ax.plot(xs, ys, color=OBJECT_COLOURS[obj], linewidth=0.6, alpha=0.4)
-                ax.scatter(predicted[:, index, 0], predicted[:, index, 1], s=6,
-                           color=OBJECT_COLOURS[obj], label=obj)
+                _predicted(ax, predicted[:, index], obj)
+            flat = true.reshape(-1, 2)
+            ax.scatter(flat[:, 0], flat[:, 1], **TRUE_MARKER)
             _grid(ax, size)
             _object_legend(ax)
             ax.set_title("predicted states, %s, %s model"
                          % (setting.replace("_", " "), KIND_LABELS[kind]), fontsize=10)
+        _shared_limits(axes[row], size)
     fig.tight_layout()
-    fig.savefig(path, dpi=90)
-    plt.close(fig)
+    plots.save(fig, path)
 
 
 def _curves(regime, size):
@@ -206,24 +228,25 @@ def write_summary(out_dir):
              "predicted next state rounds to the true one (T), or whose predicted reward is "
              "nearer the true one of {0, -1} (R); 'R on target': share of the moves onto "
              "the target whose reward is predicted as 0. Fig 5.5 maze: every (cell, "
-             "action) of that maze; unseen in training for the random-maze models.", "",
-             "| setting | model | test T MSE | test R MSE | test T exact | test R exact "
-             "| R on target (test) | maze T MSE agent | maze T MSE static | maze T exact "
-             "| maze R exact | s/epoch |", "|" + "---|" * 12]
+             "action) of that maze; unseen in training for the random-maze models.", ""]
+    rows = []
     for setting, kinds in metrics.items():
         for kind, m in kinds.items():
             test, maze = m["test_set"], m["fig_5_5_maze"]
             static = maze["transition"]["mse_static"]
             on_target = test["reward"]["target_exact_rate"]
-            lines.append("| %s | %s | %.2e | %.2e | %.3f | %.3f | %s | %.2e | %s | %.3f "
-                         "| %.3f | %.2f |" % (
-                             setting, KIND_LABELS[kind], test["transition"]["mse"],
-                             test["reward"]["mse"], test["transition"]["exact_rate"],
-                             test["reward"]["exact_rate"],
-                             "-" if on_target is None else "%.2f" % on_target,
-                             maze["transition"]["mse_agent"],
-                             "-" if static is None else "%.2e" % static,
-                             maze["transition"]["exact_rate"], maze["reward"]["exact_rate"],
-                             m["seconds_per_epoch"]))
+            rows.append([setting, KIND_LABELS[kind], "%.2e" % test["transition"]["mse"],
+                         "%.2e" % test["reward"]["mse"],
+                         "%.3f" % test["transition"]["exact_rate"],
+                         "%.3f" % test["reward"]["exact_rate"],
+                         "-" if on_target is None else "%.2f" % on_target,
+                         "%.2e" % maze["transition"]["mse_agent"],
+                         "-" if static is None else "%.2e" % static,
+                         "%.3f" % maze["transition"]["exact_rate"],
+                         "%.3f" % maze["reward"]["exact_rate"], "%.2f" % m["seconds_per_epoch"]])
+    lines += plots.markdown_table((
+        "setting", "model", "test T MSE", "test R MSE", "test T exact", "test R exact",
+        "R on target (test)", "maze T MSE agent", "maze T MSE static", "maze T exact",
+        "maze R exact", "s/epoch"), rows)
     with open(os.path.join(out_dir, "summary.md"), "w") as handle:
         handle.write("\n".join(lines) + "\n")

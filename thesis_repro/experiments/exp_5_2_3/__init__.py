@@ -32,6 +32,7 @@ from thesis_repro.experiments.common.json_files import write_json
 from thesis_repro.experiments.exp_5_2_3 import figures
 from thesis_repro.experiments.latent_models import checkpoint_dir, seeds_of, unit_name
 from thesis_repro.models import KINDS
+from thesis_repro.models.cell_accuracy import cell_accuracies
 from thesis_repro.models.latent import TERMS, LatentWorldModel
 from thesis_repro.models.ranking import ranking_metrics
 from thesis_repro.models.representation import affine_r2, count_clusters, variance_shares
@@ -141,6 +142,12 @@ def train_and_analyse(job):
     masks = model.object_masks(train["next_states"][example:example + 1])[0]
     predicted, rewards = model.predict(model.encode(held_out["states"]), held_out["actions"])
     ranking = ranking_metrics(predicted, model.encode(held_out["next_states"]))
+    slots = slot_scores(latents, train["agent_pos"], config)
+    cells = env.free_cells()
+    accuracies = cell_accuracies(
+        model.next_latents, model.encode(np.stack([env.observation_at(c) for c in cells])),
+        cells, env.move, env.target, env.action_space.n, slots["agent_slot"],
+        seeding.rng(job.seed, "action sequences"))
     model.close()
     np.savez_compressed(os.path.join(job.out_dir, "latents", "seed_%d_%s.npz" % (
         job.seed, job.kind)), latents=latents, rewards=train["rewards"],
@@ -149,8 +156,8 @@ def train_and_analyse(job):
     return {
         "curves": {term: history[term] for term in TERMS},
         "metrics": dict(
-            slot_scores(latents, train["agent_pos"], config),
-            held_out_ranking=ranking, best_epoch=history["best_epoch"],
+            slots, held_out_ranking=ranking, cell_accuracy=accuracies,
+            best_epoch=history["best_epoch"],
             held_out_reward_mse=float(np.mean(np.square(rewards - held_out["rewards"]))),
             final_loss={term: history[term][history["best_epoch"] - 1] for term in TERMS},
             seconds_per_epoch=float(np.mean(history["seconds"]))),
@@ -165,6 +172,12 @@ SUMMARISED = {  # number over seeds -> how to read it from one seed's metrics
     "distinct_latent_points": lambda m: m["distinct_latent_points"],
     "agent_slot_affine_r2": lambda m: m["agent_cell_affine_r2"][m["agent_slot"]],
     "smallest_variance_share": lambda m: min(m["variance_share"]),
+    "one_step_accuracy": lambda m: m["cell_accuracy"]["one_step"]["all_slots"],
+    "one_step_agent_slot_accuracy": lambda m: m["cell_accuracy"]["one_step"]["agent_slot"],
+    **{"k%d_accuracy" % k: (lambda m, k=k: m["cell_accuracy"]["k_step"][str(k)]["all_slots"])
+       for k in (5, 10)},
+    **{"k%d_agent_slot_accuracy" % k: (
+        lambda m, k=k: m["cell_accuracy"]["k_step"][str(k)]["agent_slot"]) for k in (5, 10)},
 }
 
 

@@ -10,20 +10,19 @@
 """
 import os
 
-import matplotlib
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+from thesis_repro import plots
+from thesis_repro.experiments.common.json_files import read_json
+from thesis_repro.experiments.common.output_folders import draw_figures
 
-from thesis_repro.experiments.common.json_files import read_json  # noqa: E402
-from thesis_repro.experiments.common.output_folders import draw_figures  # noqa: E402
-
+plt = plots.plt
 KIND_LABELS = {"gnn": "GNN", "nn": "object-oriented NN"}
 TERM_STYLES = {"total": ("black", "total (Eq 5.3)"), "positive": ("tab:blue", "positive"),
                "hinge": ("tab:green", "hinge"), "reward": ("tab:red", "reward")}
 SLOT_COLOURS = ("tab:orange", "tab:purple", "tab:cyan", "tab:olive", "tab:pink")
 MIN_SPAN = 1.0  # Fig 6.14b's axes span at least this much of the latent space
+COINCIDE = 0.02  # Fig 6.14b: nodes nearer than this (in latent units) are drawn apart
 
 
 def _stored(out_dir, kind):
@@ -41,19 +40,7 @@ def draw_example(out_dir, kind, path):
     axes[0].set_title("a) observation (seed %d)" % seed)
     axes[0].axis("off")
     if kind == "gnn":
-        for i in range(len(slots)):
-            for j in range(i + 1, len(slots)):
-                axes[1].plot(slots[[i, j], 0], slots[[i, j], 1], color="grey", zorder=1)
-        for k, (x, y) in enumerate(slots):
-            axes[1].scatter([x], [y], s=400, color=SLOT_COLOURS[k], zorder=2,
-                            label="node %d" % (k + 1))
-            axes[1].annotate("(%.2f, %.2f)" % (x, y), (x, y), textcoords="offset points",
-                             xytext=(12, 10))
-        axes[1].set_xlabel("dimension 1")
-        axes[1].set_ylabel("dimension 2")
-        axes[1].legend(fontsize=8)
-        axes[1].set_title("b) its state as a fully connected graph (node features)")
-        _at_least_one_unit(axes[1], slots)
+        _draw_graph(axes[1], slots)
     else:
         vector = slots.reshape(-1)
         axes[1].bar(np.arange(1, len(vector) + 1), vector,
@@ -64,10 +51,39 @@ def draw_example(out_dir, kind, path):
         axes[1].axhline(0, color="black", linewidth=0.8)
         axes[1].set_xticks(np.arange(1, len(vector) + 1))
         axes[1].set_xlabel("element of the state vector (slot 1: 1-2, slot 2: 3-4)")
+        axes[1].set_ylabel("value of the element")
         axes[1].set_title("b) its state as a vector")
     fig.tight_layout()
-    fig.savefig(path, dpi=90)
-    plt.close(fig)
+    plots.save(fig, path)
+
+
+def _draw_graph(ax, slots):
+    """Fig 6.14b: the K nodes at their features, every pair joined (a fully connected
+    graph); nodes that coincide are drawn side by side and the panel says so."""
+    drawn = slots.astype(np.float64).copy()
+    notes = []
+    for i in range(len(slots)):
+        for j in range(i + 1, len(slots)):
+            distance = float(np.linalg.norm(slots[i] - slots[j]))
+            if distance < COINCIDE:
+                drawn[j] = drawn[i] + [0.06 * MIN_SPAN, 0.0]
+                notes.append("nodes %d and %d coincide (%.3f apart): node %d drawn "
+                             "to the right" % (i + 1, j + 1, distance, j + 1))
+    for i in range(len(slots)):
+        for j in range(i + 1, len(slots)):
+            ax.plot(drawn[[i, j], 0], drawn[[i, j], 1], color="dimgrey", linewidth=2,
+                    zorder=1, label="edge" if (i, j) == (0, 1) else None)
+    for k, (x, y) in enumerate(drawn):
+        ax.scatter([x], [y], s=160, color=SLOT_COLOURS[k], zorder=2,
+                   label="node %d" % (k + 1))
+        ax.annotate("(%.2f, %.2f)" % tuple(slots[k]), (x, y), textcoords="offset points",
+                    xytext=(10, 8 - 18 * k))
+    ax.set_xlabel("node feature, dimension 1")
+    ax.set_ylabel("node feature, dimension 2")
+    plots.legend_outside(ax)
+    ax.set_title("b) its state as a fully connected graph (node features)" + "".join(
+        "\n" + note for note in notes), fontsize=10)
+    _at_least_one_unit(ax, drawn)
 
 
 def _at_least_one_unit(axes, points):
@@ -85,19 +101,16 @@ def draw_curves(out_dir, kind, path):
     curves = read_json(os.path.join(out_dir, "curves.json"))["seed_%d/%s" % (seed, kind)]
     best = read_json(os.path.join(out_dir, "metrics.json"))["seed_%d/%s" % (seed, kind)][
         "best_epoch"]
-    fig, ax = plt.subplots(figsize=(8, 4.5))
-    for term, (colour, label) in TERM_STYLES.items():
-        values = curves[term]
-        ax.plot(np.arange(1, len(values) + 1), values, color=colour, label=label)
+    fig, ax = plt.subplots(figsize=(9, 4.5))
+    plots.loss_panel(ax, [(curves[term], dict(color=colour, label=label))
+                          for term, (colour, label) in TERM_STYLES.items()],
+                     "loss (mean over the epoch's batches)",
+                     "Training curves, %s environment model (seed %d)" % (KIND_LABELS[kind],
+                                                                         seed))
     ax.axvline(best, color="grey", linestyle=":", label="best epoch (kept), %d" % best)
-    ax.set_yscale("log")
-    ax.set_xlabel("epoch")
-    ax.set_ylabel("mean over the epoch's batches")
-    ax.set_title("Training curves, %s environment model (seed %d)" % (KIND_LABELS[kind], seed))
-    ax.legend(fontsize=8)
+    plots.legend_outside(ax)
     fig.tight_layout()
-    fig.savefig(path, dpi=90)
-    plt.close(fig)
+    plots.save(fig, path)
 
 
 def draw_slots(out_dir, kind, path):
@@ -109,16 +122,31 @@ def draw_slots(out_dir, kind, path):
     for k, ax in enumerate(axes[0]):
         points = ax.scatter(latents[:, k, 0], latents[:, k, 1], c=rewards, cmap="viridis",
                             s=18, alpha=0.7)
-        ax.set_xlabel("dimension 1")
-        ax.set_ylabel("dimension 2")
+        names = _element_names(kind, k, latents.shape[2])
+        ax.set_xlabel(names[0])
+        ax.set_ylabel(names[1])
         ax.set_title("%s, slot %d (%s)" % (
             KIND_LABELS[kind], k + 1, "elements %d-%d" % (2 * k + 1, 2 * k + 2)
             if kind == "nn" else "node %d" % (k + 1)))
-        fig.colorbar(points, ax=ax, label="reward of reaching the state")
+        plots.colour_bar(fig, points, ax, "reward of reaching the state")
     fig.suptitle("Latent state of all %d buffer samples (seed %d)" % (len(latents), seed))
     fig.tight_layout()
-    fig.savefig(path, dpi=90)
-    plt.close(fig)
+    plots.save(fig, path)
+
+
+def _accuracies(scores, slots):
+    """'1-step / 5-step / 10-step' cell accuracy of one model, on `slots`."""
+    return " / ".join("%.2f" % v for v in [scores["one_step"][slots]] + [
+        scores["k_step"][k][slots] for k in sorted(scores["k_step"], key=int)[1:]])
+
+
+def _element_names(kind, slot, dims):
+    """Axis names of one slot's two coordinates: the NN's elements of its state vector
+    (slot 2 holds elements 3 and 4), the GNN's node feature dimensions."""
+    if kind == "nn":
+        return tuple("element %d of the state vector" % (dims * slot + d + 1)
+                     for d in range(2))
+    return tuple("node %d feature, dimension %d" % (slot + 1, d + 1) for d in range(2))
 
 
 def draw_masks(out_dir, kind, path):
@@ -131,14 +159,13 @@ def draw_masks(out_dir, kind, path):
     for k in range(masks.shape[-1]):
         image = axes[k + 1].imshow(masks[..., k], cmap="gray_r", vmin=0, vmax=1)
         axes[k + 1].set_title("object extraction, slot %d" % (k + 1))
-        fig.colorbar(image, ax=axes[k + 1], fraction=0.046)
+        plots.colour_bar(fig, image, axes[k + 1], "mask value (0-1)")
     for ax in axes:
         ax.set_xticks([])
         ax.set_yticks([])
     fig.suptitle("%s environment model (seed %d)" % (KIND_LABELS[kind], seed))
     fig.tight_layout()
-    fig.savefig(path, dpi=90)
-    plt.close(fig)
+    plots.save(fig, path)
 
 
 def draw_pca(out_dir, path, kind="nn"):
@@ -152,14 +179,13 @@ def draw_pca(out_dir, path, kind="nn"):
     fig, ax = plt.subplots(figsize=(6.5, 5))
     points = ax.scatter(components[:, 0], components[:, 1], c=data["rewards"], cmap="viridis",
                         s=18, alpha=0.7)
-    fig.colorbar(points, ax=ax, label="reward of reaching the state")
+    plots.colour_bar(fig, points, ax, "reward of reaching the state")
     ax.set_xlabel("principal component 1 (%.0f%% of the variance)" % (100 * explained[0]))
     ax.set_ylabel("principal component 2 (%.0f%%)" % (100 * explained[1]))
     ax.set_title("PCA of the %d-d state vector, %s (seed %d)" % (
         vectors.shape[1], KIND_LABELS[kind], seed))
     fig.tight_layout()
-    fig.savefig(path, dpi=90)
-    plt.close(fig)
+    plots.save(fig, path)
 
 
 def _for(draw, kind):
@@ -188,27 +214,35 @@ def write_summary(out_dir):
              "encodings of all held-out next observations. Slot variance share: each slot's "
              "share of the latent variance (a constant slot: 0). Agent-cell R^2: the best "
              "affine map from the slot to the agent's true (x, y). Points: distinct latent "
-             "states of the true cells.", "",
-             "| model | Hits@1 | MRR | reward MSE | slot variance shares | agent-cell R^2 "
-             "per slot | points / cells | decoupled | best epoch |", "|" + "---|" * 9]
-    for name, m in sorted(metrics.items()):
-        if name == "over_seeds":
-            continue
-        lines.append("| %s | %.3f | %.3f | %.2e | %s | %s | %d / %d | %s | %d |" % (
-            name, m["held_out_ranking"]["hits_at_1"], m["held_out_ranking"]["mrr"],
-            m["held_out_reward_mse"], ", ".join("%.3f" % v for v in m["variance_share"]),
-            ", ".join("%.3f" % v for v in m["agent_cell_affine_r2"]),
-            m["distinct_latent_points"], m["true_cells"], "yes" if m["decoupled"] else "no",
-            m["best_epoch"]))
-    lines += ["", "Over seeds: mean [95% bootstrap interval] (min-max).", "",
-              "| model | seeds | decoupled | Hits@1 | MRR | agent-slot R^2 | smallest share "
-              "| points |", "|" + "---|" * 8]
-    for kind, s in metrics["over_seeds"].items():
-        cell = lambda k, f: ("%s [%s, %s] (%s-%s)" % ((f,) * 5)) % (
+             "states of the true cells. Cell accuracy, 1 / 5 / 10 steps: the share of "
+             "predictions whose nearest of the 25 cell encodings is the true cell (all "
+             "slots; agent slot alone).", ""]
+    lines += plots.markdown_table(
+        ("model", "Hits@1", "MRR", "cell accuracy, all slots", "cell accuracy, agent slot",
+         "reward MSE", "slot variance shares", "agent-cell R^2 per slot", "points / cells",
+         "decoupled", "best epoch"),
+        [[name, "%.3f" % m["held_out_ranking"]["hits_at_1"],
+          "%.3f" % m["held_out_ranking"]["mrr"],
+          _accuracies(m["cell_accuracy"], "all_slots"),
+          _accuracies(m["cell_accuracy"], "agent_slot"), "%.2e" % m["held_out_reward_mse"],
+          ", ".join("%.3f" % v for v in m["variance_share"]),
+          ", ".join("%.3f" % v for v in m["agent_cell_affine_r2"]),
+          "%d / %d" % (m["distinct_latent_points"], m["true_cells"]),
+          "yes" if m["decoupled"] else "no", "%d" % m["best_epoch"]]
+         for name, m in sorted(metrics.items()) if name != "over_seeds"])
+    lines += ["", "Over seeds: mean [95% bootstrap interval] (min-max).", ""]
+
+    def cell(s, k, f):
+        return ("%s [%s, %s] (%s-%s)" % ((f,) * 5)) % (
             s[k]["mean"], s[k]["ci95"][0], s[k]["ci95"][1], s[k]["min"], s[k]["max"])
-        lines.append("| %s | %d | %d of %d | %s | %s | %s | %s | %s |" % (
-            kind, s["seeds"], s["decoupled_seeds"], s["seeds"], cell("hits_at_1", "%.2f"),
-            cell("mrr", "%.2f"), cell("agent_slot_affine_r2", "%.2f"),
-            cell("smallest_variance_share", "%.3f"), cell("distinct_latent_points", "%.1f")))
+    lines += plots.markdown_table(
+        ("model", "seeds", "decoupled", "Hits@1", "MRR", "1-step cell accuracy",
+         "10-step cell accuracy", "agent-slot R^2", "smallest share", "points"),
+        [[kind, "%d" % s["seeds"], "%d of %d" % (s["decoupled_seeds"], s["seeds"]),
+          cell(s, "hits_at_1", "%.2f"), cell(s, "mrr", "%.2f"),
+          cell(s, "one_step_accuracy", "%.2f"), cell(s, "k10_accuracy", "%.2f"),
+          cell(s, "agent_slot_affine_r2", "%.2f"), cell(s, "smallest_variance_share", "%.3f"),
+          cell(s, "distinct_latent_points", "%.1f")]
+         for kind, s in metrics["over_seeds"].items()])
     with open(os.path.join(out_dir, "summary.md"), "w") as handle:
         handle.write("\n".join(lines) + "\n")

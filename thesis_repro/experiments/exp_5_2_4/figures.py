@@ -9,14 +9,11 @@
 """
 import os
 
-import matplotlib
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-from thesis_repro.experiments.common.json_files import read_json  # noqa: E402
-from thesis_repro.experiments.common.output_folders import draw_figures  # noqa: E402
+from thesis_repro import plots
+from thesis_repro.experiments.common.json_files import read_json
+from thesis_repro.experiments.common.output_folders import draw_figures
 
 KIND_LABELS = {"gnn": "GNN", "nn": "object-oriented NN"}
 MOVING_AVERAGE = 10  # Fig 6.23b, 6.25b: "Moving average over 10 episodes"
@@ -41,88 +38,71 @@ def draw_training(out_dir, kind, path):
     history = read_json(os.path.join(out_dir, "histories.json"))[unit]
     scores = read_json(os.path.join(out_dir, "metrics.json"))[unit]
     episodes = np.arange(1, len(history["returns"]) + 1)
-    fig, axes = plt.subplots(1, 2, figsize=(12, 4.5))
+    fig, axes = plots.plt.subplots(1, 2, figsize=(13, 4.6))
     losses = [np.nan if v is None else v for v in history["losses"]]
     axes[0].plot(episodes, losses, color="tab:blue")
     axes[0].set_yscale("log")
     axes[0].set_xlabel("episode")
-    axes[0].set_ylabel("mean DQN loss of the episode")
-    axes[0].set_title("a) DQN training loss")
+    axes[0].set_ylabel("DQN loss (mean squared TD error),\nmean over the episode")
+    axes[0].set_title("a) DQN training loss", fontsize=10)
     for key, colour, label in (("returns", "tab:orange", "predicted (latent model)"),
                                ("true_returns", "tab:green", "true (same actions, MiniGrid)")):
         axes[1].plot(episodes, moving_average(history[key], MOVING_AVERAGE), color=colour,
                      label=label)
     optimal = scores["optimal_return"]
     axes[1].axhline(optimal, color="black", linestyle=":",
-                    label="optimal true return from the start (%.1f)" % optimal)
+                    label="optimal true return\nfrom the start (%.1f)" % optimal)
     low, high = axes[1].get_ylim()
     axes[1].set_ylim(low, max(high, optimal + 0.05 * (high - low)))  # keep the line in view
     axes[1].set_xlabel("episode")
-    axes[1].set_ylabel("cumulative reward (moving average over %d)" % MOVING_AVERAGE)
-    axes[1].set_title("b) cumulative reward per episode")
-    axes[1].legend(fontsize=8)
+    axes[1].set_ylabel("return of the episode\n(moving average over %d)" % MOVING_AVERAGE)
+    axes[1].set_title("b) cumulative reward per episode", fontsize=10)
+    plots.legend_outside(axes[1])
     fig.suptitle("DQN trained in the latent space of the %s model (%s)"
                  % (KIND_LABELS[kind], unit.replace("_", " ")), fontsize=11)
-    fig.tight_layout(rect=(0, 0, 1, 0.94))
-    fig.savefig(path, dpi=90)
-    plt.close(fig)
+    fig.tight_layout()
+    plots.save(fig, path)
 
 
 def _grid(values):
     return np.array([[np.nan if v is None else v for v in row] for row in values])
 
 
-def _value_panel(ax, grid, entry, title):
-    """A heat map of one value grid `[y, x]` on its own colour scale, start and goal marked."""
-    size = grid.shape[0]
-    low, high = float(np.nanmin(grid)), float(np.nanmax(grid))
-    image = ax.imshow(grid, cmap="viridis", vmin=low, vmax=high, origin="upper",
-                      extent=(-0.5, size - 0.5, size - 0.5, -0.5))
-    for y in range(size):
-        for x in range(size):
-            shade = (grid[y, x] - low) / max(high - low, 1e-9)
-            ax.text(x, y + 0.3, "%.2f" % grid[y, x], ha="center", va="center", fontsize=8,
-                    color="black" if shade > 0.6 else "white")
-    for (x, y), colour, label in ((entry["start"], "tab:red", "S"),
-                                  (entry["target"], "tab:green", "G")):
-        ax.add_patch(plt.Rectangle((x - 0.45, y - 0.45), 0.9, 0.9, fill=False,
-                                   edgecolor=colour, linewidth=3))
-        ax.text(x - 0.3, y - 0.3, label, color=colour, fontsize=10, weight="bold")
-    ax.set_title(title, fontsize=9)
-    ax.set_xticks(range(size))
-    ax.set_yticks(range(size))
-    return image
-
-
 def draw_values(out_dir, kind, path):
     """Fig 6.24 / 6.26: `max_a Q(E(o))` per cell with the real greedy path, beside `V*`.
 
-    Each panel has its own colour scale: a DQN whose values are far off would otherwise
-    flatten `V*` into one colour.
+    Each panel has its own colour scale (the figure says so): a DQN whose values are far
+    off would otherwise flatten `V*` into one colour.
     """
     unit = _unit(out_dir, kind)
     entry = read_json(os.path.join(out_dir, "maps.json"))[unit]
     scores = read_json(os.path.join(out_dir, "metrics.json"))[unit]
+    gamma = read_json(os.path.join(out_dir, "run.json"))["config"]["dqn"]["gamma"]
     grids = (_grid(entry["values"]), _grid(entry["v_star"]))
-    fig, axes = plt.subplots(1, 2, figsize=(11, 4.8))
     reached = ("reaches the goal in %d steps (shortest %d)" % (
         scores["path_length"], scores["shortest_path_length"]) if scores["reaches_target"]
         else "does not reach the goal")
-    titles = ("a) max_a Q(E(o)), DQN in the %s latent model\ngreedy policy in MiniGrid %s"
-              % (KIND_LABELS[kind], reached),
-              "b) exact V* (value iteration, gamma %.2f)\nmean |V - V*| over non-goal cells "
-              "%.2f" % (read_json(os.path.join(out_dir, "run.json"))["config"]["dqn"]["gamma"],
-                        scores["value_mae"]))
-    for ax, grid, title in zip(axes, grids, titles):
-        image = _value_panel(ax, grid, entry, title)
-        fig.colorbar(image, ax=ax, fraction=0.046, pad=0.04)
-    path_xy = np.array(entry["real_path"])
-    axes[0].plot(path_xy[:, 0], path_xy[:, 1], "-o", color="tab:blue", linewidth=2.5,
-                 markersize=4, label="greedy path in MiniGrid")
-    axes[0].legend(loc="lower left", fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=90)
-    plt.close(fig)
+    panels = (("a) max_a Q(E(o)), DQN in the %s latent model\ngreedy policy in MiniGrid %s"
+               % (KIND_LABELS[kind], reached), "max_a Q(E(o), a)"),
+              ("b) exact V* (value iteration, gamma %.2f)\nmean |V - V*| over non-goal "
+               "cells %.2f" % (gamma, scores["value_mae"]), "V*(s)"))
+    fig, axes = plots.plt.subplots(1, 2, figsize=(11.5, 5.4))
+    tx, ty = entry["target"]
+    for ax, grid, (title, label) in zip(axes, grids, panels):
+        others = np.delete(grid.reshape(-1), ty * grid.shape[1] + tx)
+        image = plots.value_map(ax, grid, entry["start"], entry["target"],
+                                float(np.nanmin(others)), float(np.nanmax(others)), title,
+                                target_label="G")
+        plots.colour_bar(fig, image, ax, label)
+    loops = plots.path_line(axes[0], entry["real_path"], "tab:blue", "greedy path in MiniGrid")
+    if loops:
+        axes[0].set_title(panels[0][0] + ", " + loops, fontsize=9)
+    handles, labels = axes[0].get_legend_handles_labels()
+    plots.legend_below(fig, handles, labels, ncol=1)
+    fig.suptitle("each panel on its own colour scale; the goal is terminal (grey)",
+                 fontsize=10)
+    fig.tight_layout(rect=(0, 0.06, 1, 0.96))
+    plots.save(fig, path)
 
 
 FIGURES = {

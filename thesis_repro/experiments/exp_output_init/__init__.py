@@ -22,6 +22,7 @@ Output under `out_dir`:
 import dataclasses
 import os
 
+from thesis_repro import plots
 from thesis_repro.experiments import exp_5_2_1, exp_5_2_2
 from thesis_repro.experiments.common import units
 from thesis_repro.experiments.common.json_files import read_json
@@ -110,19 +111,16 @@ def plot(out_dir):
     5.2.1 scores."""
     metrics = read_json(os.path.join(out_dir, "metrics.json"))
     unseen = list(exp_5_2_2.SUMMARISED_UNSEEN)
-    lines = ["# Output-layer ablation (output layers %s), one seed" % OUTPUT_INIT, "",
-             "| pair | agent | %s |" % " | ".join(unseen), "|---|---|%s" % ("---|" * len(unseen))]
-    for pair, table in metrics["generalisation"].items():
-        for agent, row in table["summary"].items():
-            lines.append("| %s | %s | %s |" % (pair, agent, " | ".join(
-                "%.3g" % read(row) for read in exp_5_2_2.SUMMARISED_UNSEEN.values())))
-    numbers = list(exp_5_2_1.SUMMARISED)
-    lines += ["", "| setting | model | %s |" % " | ".join(numbers),
-              "|---|---|%s" % ("---|" * len(numbers))]
-    for setting, kinds in metrics["models"].items():
-        for kind, scores in kinds.items():
-            lines.append("| %s | %s | %s |" % (setting, kind, " | ".join(
-                "-" if v is None else "%.3g" % v for v in (
-                    reader(scores) for reader in exp_5_2_1.SUMMARISED.values()))))
+    lines = ["# Output-layer ablation (output layers %s), one seed" % OUTPUT_INIT, ""]
+    lines += plots.markdown_table(
+        ["pair", "agent"] + list(exp_5_2_2.SUMMARISED_UNSEEN),
+        [[pair, agent] + ["%.3g" % read(row) for read in exp_5_2_2.SUMMARISED_UNSEEN.values()]
+         for pair, table in metrics["generalisation"].items()
+         for agent, row in table["summary"].items()])
+    lines += [""] + plots.markdown_table(
+        ["setting", "model"] + list(exp_5_2_1.SUMMARISED),
+        [[setting, kind] + ["-" if v is None else "%.3g" % v for v in (
+            reader(scores) for reader in exp_5_2_1.SUMMARISED.values())]
+         for setting, kinds in metrics["models"].items() for kind, scores in kinds.items()])
     with open(os.path.join(out_dir, "summary.md"), "w") as handle:
         handle.write("\n".join(lines) + "\n")

@@ -1,0 +1,120 @@
+"""What every figure and table of the experiments shares, so that the next one is right by
+default: the Agg backend, saving, labelled colour bars and legends that cover no data, the
+value-map panel of 5.2.2 and 5.2.4, the loss-curve panel, and Markdown tables.
+
+An experiment's `figures.py` registers its figures as `FIGURES = {name: draw}`, each
+`draw(out_dir, path)` reading only what the run stored in `out_dir`.
+"""
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+DPI = 90
+CELL_AXES = ("x (cell)", "y (cell)")
+TERMINAL_COLOUR = "lightgrey"
+
+
+def save(fig, path):
+    """Write `fig` to `path` as PNG and free it."""
+    fig.savefig(path, dpi=DPI)
+    plt.close(fig)
+
+
+def colour_bar(fig, image, ax, label):
+    """A colour bar beside `ax`, named with the quantity its colours stand for."""
+    bar = fig.colorbar(image, ax=ax, fraction=0.046, pad=0.04)
+    bar.set_label(label)
+    return bar
+
+
+def legend_outside(ax, fontsize=8, **kwargs):
+    """The axes' legend to the right of its frame, where it can cover nothing."""
+    return ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0,
+                     fontsize=fontsize, **kwargs)
+
+
+def legend_below(fig, handles, labels, ncol):
+    """One legend for the whole figure under its panels (leave room with `tight_layout(
+    rect=(0, 0.08, 1, 1))`)."""
+    return fig.legend(handles, labels, loc="lower center", ncol=ncol, fontsize=9)
+
+
+def cell_axes(ax, size):
+    """Ticks on the cells of a `size` x `size` grid, axes named as cells, y downwards."""
+    ax.set_xticks(range(size))
+    ax.set_yticks(range(size))
+    ax.set_xlabel(CELL_AXES[0])
+    ax.set_ylabel(CELL_AXES[1])
+
+
+def loss_panel(ax, curves, ylabel, title, log=True):
+    """Per-epoch curves `[(values, {'color', 'linestyle', 'label'}), ...]` on one axis,
+    the quantity named on y, the legend outside the frame."""
+    for values, style in curves:
+        values = [np.nan if v is None else v for v in values]
+        ax.plot(np.arange(1, len(values) + 1), values, **style)
+    if log:
+        ax.set_yscale("log")
+    ax.set_xlabel("epoch")
+    ax.set_ylabel(ylabel)
+    ax.set_title(title, fontsize=10)
+    legend_outside(ax)
+
+
+def value_map(ax, grid, start, target, low, high, title, target_label="T"):
+    """A heat map of one value grid `[y, x]` (NaN: obstacle, black) on the colour scale
+    `[low, high]`: each cell's value written in it, the start `S` and the target marked
+    inside their cells, and the target drawn as terminal (grey, no value: the episode ends
+    there, so no Q-value of it is trained). Returns the image for `colour_bar`."""
+    size = grid.shape[0]
+    shown = np.array(grid, dtype=np.float64)
+    tx, ty = target
+    shown[ty, tx] = np.nan
+    cmap = matplotlib.cm.get_cmap("viridis").copy()
+    cmap.set_bad("black")
+    image = ax.imshow(np.ma.masked_invalid(shown), cmap=cmap, vmin=low, vmax=high,
+                      origin="upper", extent=(-0.5, size - 0.5, size - 0.5, -0.5))
+    ax.add_patch(plt.Rectangle((tx - 0.5, ty - 0.5), 1, 1, color=TERMINAL_COLOUR, zorder=1))
+    font = 8 if size > 3 else 10
+    for y in range(size):
+        for x in range(size):
+            if np.isfinite(shown[y, x]):
+                shade = (shown[y, x] - low) / max(high - low, 1e-9)
+                ax.text(x, y + 0.3, "%.2f" % shown[y, x], ha="center", va="center",
+                        fontsize=font, color="black" if shade > 0.6 else "white", zorder=2)
+    ax.text(tx, ty + 0.3, "terminal", ha="center", va="center", fontsize=font - 1, zorder=2)
+    for (x, y), colour, label in ((start, "tab:red", "S"), (target, "tab:green",
+                                                            target_label)):
+        ax.add_patch(plt.Rectangle((x - 0.44, y - 0.44), 0.88, 0.88, fill=False,
+                                   edgecolor=colour, linewidth=3, zorder=3))
+        ax.text(x - 0.38, y - 0.38, label, color=colour, fontsize=10, weight="bold",
+                ha="left", va="top", zorder=3)
+    ax.set_title(title, fontsize=9)
+    cell_axes(ax, size)
+    return image
+
+
+def path_line(ax, path, colour, label, linestyle="-", width=2.5):
+    """A path of cells `[[x, y], ...]` with an arrow on every step, so that a path that
+    loops can be followed. Returns a note for the panel's title when the path comes back
+    to a cell ("loops, 50 steps"), else None."""
+    xy = np.asarray(path, dtype=np.float64).reshape(-1, 2)
+    ax.plot(xy[:, 0], xy[:, 1], linestyle, color=colour, linewidth=width, label=label,
+            zorder=4)
+    steps = np.diff(xy, axis=0)
+    moving = np.abs(steps).sum(axis=1) > 0
+    if moving.any():
+        ax.quiver(xy[:-1][moving, 0], xy[:-1][moving, 1], steps[moving, 0],
+                  steps[moving, 1], color=colour, angles="xy", scale_units="xy", scale=1,
+                  width=0.008, headwidth=4, headlength=4, zorder=5)
+    if len({tuple(p) for p in np.round(xy, 6)}) < len(xy):
+        return "loops, %d steps" % (len(xy) - 1)
+    return None
+
+
+def markdown_table(header, rows):
+    """A Markdown table as lines: `header` and each row a sequence of cell strings."""
+    return (["| %s |" % " | ".join(header), "|" + "---|" * len(header)]
+            + ["| %s |" % " | ".join(row) for row in rows])
