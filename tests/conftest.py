@@ -71,8 +71,12 @@ SWEEP = ["--experiment", "5.2.1", "--quick", "--seeds", "1-2"]  # stored in resu
 
 @pytest.fixture(scope="session")
 def quick_seeds(quick_5_2_1):
-    """The quick sweep of 5.2.1 over seeds 1 and 2: its `seeds/` folder."""
+    """The quick sweep of 5.2.1 over seeds 1 and 2: its `seeds/` folder. Its seed 1 is the
+    quick 5.2.1 run itself (the same command), put where the sweep finds a finished seed,
+    so that only seed 2 trains."""
     import run_experiments
+    seed_1 = quick_5_2_1.parent / "seeds" / "seed_1" / "5.2.1"
+    shutil.copytree(str(quick_5_2_1), str(seed_1))
     assert run_experiments.main(SWEEP + ["--out", str(quick_5_2_1.parent)]) == 0
     return quick_5_2_1.parent / "seeds"
 

@@ -54,6 +54,28 @@ EPISODE_ENDS = ("reward", "state", "true")
 EPISODE_END = "state"  # the default reading (DEVIATIONS.md, "How an imagined episode ends")
 
 
+def check_episode_end(reading):
+    """`reading` if it is one of `EPISODE_ENDS`, else a ValueError that lists them."""
+    if reading not in EPISODE_ENDS:
+        raise ValueError("the episode end must be one of %s, got %r"
+                         % (", ".join(EPISODE_ENDS), reading))
+    return reading
+
+
+@dataclasses.dataclass(frozen=True)
+class PlansInLearnedWorlds:
+    """The one field that every config planning in a learned world shares (5.2.2, 5.2.4)."""
+    episode_end: str = EPISODE_END  # what ends an imagined episode (planning.worlds)
+
+    def __post_init__(self):
+        check_episode_end(self.episode_end)
+
+
+def with_episode_end(config, episode_end):
+    """`config` (a `PlansInLearnedWorlds`) planning under `episode_end` (`--episode-end`)."""
+    return dataclasses.replace(config, episode_end=episode_end)
+
+
 @dataclasses.dataclass(frozen=True)
 class DQNConfig:
     """The DQN of Sec 5.2.2 (Fig 5.4, Algorithm 4, Table 5.3) and the settings it leaves out."""

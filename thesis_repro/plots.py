@@ -96,11 +96,12 @@ def value_map(ax, grid, start, target, low, high, title, target_label="T"):
     return image
 
 
-def path_line(ax, path, colour, label, linestyle="-", width=2.5):
+def path_line(ax, path, colour, label, linestyle="-", width=2.5, offset=0.0):
     """A path of cells `[[x, y], ...]` with an arrow on every step, so that a path that
-    loops can be followed. Returns a note for the panel's title when the path comes back
-    to a cell ("loops, 50 steps"), else None."""
-    xy = np.asarray(path, dtype=np.float64).reshape(-1, 2)
+    loops can be followed, drawn `offset` cells down and to the right (so that a second
+    path along the same cells stays visible). Returns a note for the panel's title when
+    the path comes back to a cell ("loops, 50 steps"), else None."""
+    xy = np.asarray(path, dtype=np.float64).reshape(-1, 2) + offset
     ax.plot(xy[:, 0], xy[:, 1], linestyle, color=colour, linewidth=width, label=label,
             zorder=4)
     steps = np.diff(xy, axis=0)

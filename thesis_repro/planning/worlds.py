@@ -66,14 +66,6 @@ class TrueWorld(World):
 EPISODE_ENDS = configs.EPISODE_ENDS
 
 
-def check_episode_end(reading):
-    """`reading` if it is one of `EPISODE_ENDS`, else a ValueError that lists them."""
-    if reading not in EPISODE_ENDS:
-        raise ValueError("the episode end must be one of %s, got %r"
-                         % (", ".join(EPISODE_ENDS), reading))
-    return reading
-
-
 class ModelStepped(object):
     """What a learned world does on a step, for both halves of the thesis: the model
     predicts `s' = s + T(s, a)` and `r = R(s, a)`, and the state is left continuous.
@@ -88,7 +80,7 @@ class ModelStepped(object):
 
     def _ends_episodes(self, terminal_threshold, episode_end):
         self.terminal_threshold = terminal_threshold
-        self.episode_end = check_episode_end(episode_end)
+        self.episode_end = configs.check_episode_end(episode_end)
         self.true_cell = tuple(self.maze.start)
 
     def reset(self, cell=None):

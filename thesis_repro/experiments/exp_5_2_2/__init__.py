@@ -35,7 +35,6 @@ from thesis_repro.experiments.maze_models import REGIMES, StoredModels, setting_
 from thesis_repro.models import KINDS
 from thesis_repro.models.checkpoints import CheckpointError
 from thesis_repro.planning import LearnedWorld, TrueWorld, shortest_path_lengths, value_iteration
-from thesis_repro.planning.worlds import check_episode_end
 from thesis_repro.planning.evaluation import score
 from thesis_repro.progress import Progress
 from thesis_repro.statistics import bootstrap_interval
@@ -46,7 +45,7 @@ AGENTS = ("true",) + KINDS  # what the DQN steps: the maze, the GNN model, the N
 
 
 @dataclasses.dataclass(frozen=True)
-class Config:
+class Config(configs.PlansInLearnedWorlds):
     """Experiment 5.2.2 at thesis settings."""
     layouts: Tuple[str, ...] = tuple(LAYOUTS)  # Fig 5.5
     dqn: configs.DQNConfig = configs.DQN  # Table 5.3
@@ -54,15 +53,9 @@ class Config:
     layouts_per_job: int = 5  # how the generalisation work is split into units
     bootstrap_samples: int = 10000  # percentile bootstrap over mazes
     bootstrap_seed: int = 0
-    episode_end: str = configs.EPISODE_END  # what ends an imagined episode (planning.worlds)
-
-    def __post_init__(self):
-        check_episode_end(self.episode_end)
 
 
-def with_episode_end(config, episode_end):
-    """The config planning under the episode-end reading `episode_end` (`--episode-end`)."""
-    return dataclasses.replace(config, episode_end=episode_end)
+with_episode_end = configs.with_episode_end  # the driver's --episode-end
 
 
 def quick_config():

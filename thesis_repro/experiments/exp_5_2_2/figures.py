@@ -28,6 +28,7 @@ PANELS = (("true", "a) DQN, true maze"), ("gnn", "b) DQN, learned GNN model"),
           ("nn", "c) DQN, learned NN model"), ("v_star", "d) exact V* (value iteration)"))
 COLOUR_LABELS = {"v_star": "V*(s)"}
 Q_LABEL = "max_a Q(s, a)"
+TRUE_PATH_OFFSET = 0.1  # cells: the true-maze path beside the imagined one, not over it
 
 
 def _grid(values):
@@ -55,12 +56,13 @@ def draw_setting(out_dir, setting, path):
         image = plots.value_map(ax, grids[key], start, target, low, high, title)
         if key != "v_star":
             notes = [(where, plots.path_line(ax, entries[key][path], colour, label, style,
-                                             width))
-                     for where, path, colour, label, style, width in (
+                                             width, offset))
+                     for where, path, colour, label, style, width, offset in (
                          ("its own world", "imagined_path", "tab:blue", "greedy path (own world)",
-                          "-", 2.5),
-                         ("true maze", "real_path", "tab:red", "greedy path (true maze)",
-                          "--", 1.5))]
+                          "-", 2.5, 0.0),
+                         ("true maze", "real_path", "tab:red",
+                          "greedy path (true maze, drawn 0.1 cell down-right)", "--", 1.5,
+                          TRUE_PATH_OFFSET))]
             loops = ["path in the %s: %s" % (where, note) for where, note in notes if note]
             if loops:
                 ax.set_title(title + "\n" + "; ".join(loops), fontsize=9)

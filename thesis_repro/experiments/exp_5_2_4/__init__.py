@@ -34,7 +34,6 @@ from thesis_repro.models.checkpoints import CheckpointError
 from thesis_repro.models.evaluation import reward_scores
 from thesis_repro.planning import EncodedWorld, LatentWorld, Replayed, value_iteration
 from thesis_repro.planning.evaluation import every_start, optimal_return, score
-from thesis_repro.planning.worlds import check_episode_end
 from thesis_repro.progress import Progress
 from thesis_repro.summaries import ScalarWriter
 
@@ -43,7 +42,7 @@ REQUIRES = (latent_models.EXPERIMENT_ID,)  # the trained latent world models
 
 
 @dataclasses.dataclass(frozen=True)
-class Config:
+class Config(configs.PlansInLearnedWorlds):
     """Experiment 5.2.4 at thesis settings."""
     dqn: configs.DQNConfig = configs.DQN_LATENT  # Table 5.5
     # Beyond the thesis:
@@ -51,15 +50,9 @@ class Config:
     gap_window: int = 10  # the last episodes whose return gap is reported (Fig 6.23b's window)
     bootstrap_samples: int = 10000  # percentile bootstrap over seeds
     bootstrap_seed: int = 0
-    episode_end: str = configs.EPISODE_END  # what ends an imagined episode (planning.worlds)
-
-    def __post_init__(self):
-        check_episode_end(self.episode_end)
 
 
-def with_episode_end(config, episode_end):
-    """The config planning under the episode-end reading `episode_end` (`--episode-end`)."""
-    return dataclasses.replace(config, episode_end=episode_end)
+with_episode_end = configs.with_episode_end  # the driver's --episode-end
 
 
 def quick_config():

@@ -175,7 +175,29 @@ ROWS = {  # summary.md: the numbers over seeds, read from one kind's over_seeds
     "10-step cell accuracy": ("models", "k10_accuracy", "%.2f"),
     "10-step cell accuracy, agent slot": ("models", "k10_agent_slot_accuracy", "%.2f"),
     "Hits@1": ("models", "hits_at_1", "%.2f"),
+    "smallest slot variance share (target slot as one point: 0)": (
+        "models", "smallest_variance_share", "%.3g"),
+    "agent-slot affine R^2": ("models", "agent_slot_affine_r2", "%.2f"),
 }
+
+
+READERS = {"models": exp_5_2_3.SUMMARISED, "planning": exp_5_2_4.SUMMARISED}
+
+
+def _per_seed(metrics):
+    """One row per number, model kind and initialisation, one column per seed."""
+    units = sorted(metrics[next(iter(INITS))]["models"])
+    seeds = sorted({u.split("/")[0] for u in units})
+    rows = []
+    for name, (part, number, form) in ROWS.items():
+        for kind in KINDS:
+            for label in INITS:
+                values = metrics[label][part]
+                rows.append([name, kind, label] + [
+                    "-" if "%s/%s" % (s, kind) not in values else form % float(
+                        READERS[part][number](values["%s/%s" % (s, kind)])) for s in seeds])
+    return plots.markdown_table(["number", "model", "output layers"]
+                                + [s.replace("_", " ") for s in seeds], rows)
 
 
 def plot(out_dir):
@@ -203,5 +225,6 @@ def plot(out_dir):
              "share of seeds in which it holds.", ""]
     lines += plots.markdown_table(["number", "model"] + ["output layers %s" % label
                                                          for label in INITS], rows)
+    lines += ["", "Seed by seed (a yes/no number: 1 or 0).", ""] + _per_seed(metrics)
     with open(os.path.join(out_dir, "summary.md"), "w") as handle:
         handle.write("\n".join(lines) + "\n")
