@@ -60,10 +60,10 @@ def draw_setting(out_dir, setting, path):
                      for where, path, colour, label, style, width, offset in (
                          ("its own world", "imagined_path", "tab:blue", "greedy path (own world)",
                           "-", 2.5, 0.0),
-                         ("true maze", "real_path", "tab:red",
+                         ("the true maze", "real_path", "tab:red",
                           "greedy path (true maze, drawn 0.1 cell down-right)", "--", 1.5,
                           TRUE_PATH_OFFSET))]
-            loops = ["path in the %s: %s" % (where, note) for where, note in notes if note]
+            loops = ["path in %s: %s" % (where, note) for where, note in notes if note]
             if loops:
                 ax.set_title(title + "\n" + "; ".join(loops), fontsize=9)
         size = grids[key].shape[0]
