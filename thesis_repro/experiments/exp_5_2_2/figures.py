@@ -65,7 +65,7 @@ def draw_setting(out_dir, setting, path):
                           TRUE_PATH_OFFSET))]
             loops = ["path in %s: %s" % (where, note) for where, note in notes if note]
             if loops:
-                ax.set_title(title + "\n" + "; ".join(loops), fontsize=9)
+                ax.set_title("\n".join([title] + loops), fontsize=9)
         size = grids[key].shape[0]
         ax.set_xlim(min(ax.get_xlim()[0], -0.5), max(ax.get_xlim()[1], size - 0.5))
         plots.colour_bar(fig, image, ax, COLOUR_LABELS.get(key, Q_LABEL))
