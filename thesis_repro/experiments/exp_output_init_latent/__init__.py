@@ -139,7 +139,7 @@ def run(context):
         "planning": {j.job.name: planning[j]["scores"] for j in planning.jobs
                      if j.label == label}} for label in INITS}
     for label, entry in metrics.items():
-        entry["over_seeds"] = over_seeds(entry, context.config)
+        entry["over_seeds"] = summary_over_seeds(entry, context.config)
     units.finish(context, metrics, plot, seeds=seeds, output_inits=INITS,
                  model_minutes_this_run=(trained - started) / 60.0,
                  dqn_minutes_this_run=(time.time() - trained) / 60.0,
@@ -147,7 +147,7 @@ def run(context):
                                        for j in planning.jobs})
 
 
-def over_seeds(entry, config):
+def summary_over_seeds(entry, config):
     """Per model kind: 5.2.3's and 5.2.4's numbers over the seeds of one initialisation."""
     out = {}
     for kind in KINDS:
