@@ -110,7 +110,6 @@ def plot(out_dir):
     """summary.md: this seed's generalisation table (5.2.2's numbers of it) and its models'
     5.2.1 scores."""
     metrics = read_json(os.path.join(out_dir, "metrics.json"))
-    unseen = list(exp_5_2_2.SUMMARISED_UNSEEN)
     lines = ["# Output-layer ablation (output layers %s), one seed" % OUTPUT_INIT, ""]
     lines += plots.markdown_table(
         ["pair", "agent"] + list(exp_5_2_2.SUMMARISED_UNSEEN),

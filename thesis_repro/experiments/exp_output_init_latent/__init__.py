@@ -31,7 +31,6 @@ from thesis_repro.experiments.common import units
 from thesis_repro.experiments.common.json_files import read_json
 from thesis_repro.experiments.latent_models import StoredLatentModels, seeds_of, unit_name
 from thesis_repro.models import KINDS
-from thesis_repro.progress import Progress
 
 EXPERIMENT_ID = "output_init_latent"
 REQUIRES = ()
