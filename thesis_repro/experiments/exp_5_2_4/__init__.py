@@ -170,6 +170,12 @@ SUMMARISED = {  # number over seeds -> how to read it from one unit's scores
 }
 
 
+def summary_over_seeds(scores, config):
+    """Each of `SUMMARISED` over the units' `scores` (one kind, several seeds)."""
+    return statistics.over_seeds(scores, SUMMARISED, config.bootstrap_samples,
+                                 config.bootstrap_seed)
+
+
 def make_jobs(context):
     models = StoredLatentModels.read(context.inputs[latent_models.EXPERIMENT_ID])
     return [AgentJob(kind=kind, seed=s, config=context.config, models=models,
@@ -185,9 +191,8 @@ def run(context):
     jobs, results = done.jobs, done.results
     metrics = {job.name: results[job.name]["scores"] for job in jobs}
     metrics["over_seeds"] = {
-        kind: statistics.over_seeds([metrics[j.name] for j in jobs if j.kind == kind],
-                                    SUMMARISED, context.config.bootstrap_samples,
-                                    context.config.bootstrap_seed)
+        kind: summary_over_seeds([metrics[j.name] for j in jobs if j.kind == kind],
+                                 context.config)
         for kind in KINDS if any(j.kind == kind for j in jobs)}
     for name, key in (("histories.json", "history"), ("maps.json", "maps")):
         write_json(os.path.join(context.out_dir, name),

@@ -25,7 +25,7 @@ import os
 import time
 from typing import Any
 
-from thesis_repro import plots, statistics
+from thesis_repro import plots
 from thesis_repro.experiments import exp_5_2_3, exp_5_2_4
 from thesis_repro.experiments.common import units
 from thesis_repro.experiments.common.json_files import read_json
@@ -157,9 +157,8 @@ def summary_over_seeds(entry, config):
         if models:
             out[kind] = {
                 "models": exp_5_2_3.summary_over_seeds(models, config.models),
-                "planning": statistics.over_seeds(
-                    plans, exp_5_2_4.SUMMARISED, config.planning.bootstrap_samples,
-                    config.planning.bootstrap_seed) if plans else None}
+                "planning": exp_5_2_4.summary_over_seeds(plans, config.planning)
+                if plans else None}
     return out
 
 
