@@ -63,6 +63,15 @@ def loss_panel(ax, curves, ylabel, title, log=True):
     legend_outside(ax)
 
 
+def value_range(grids, target):
+    """The colour scale `(low, high)` of value maps: the finite values of `grids` (each
+    `[y, x]`) on every cell but the terminal `target`, which `value_map` leaves uncoloured."""
+    tx, ty = target
+    values = [v for grid in grids for (y, x), v in np.ndenumerate(np.asarray(grid, float))
+              if np.isfinite(v) and (x, y) != (tx, ty)]
+    return float(min(values)), float(max(values))
+
+
 def value_map(ax, grid, start, target, low, high, title, target_label="T"):
     """A heat map of one value grid `[y, x]` (NaN: obstacle, black) on the colour scale
     `[low, high]`: each cell's value written in it, the start `S` and the target marked

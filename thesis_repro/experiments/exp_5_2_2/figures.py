@@ -42,9 +42,7 @@ def draw_setting(out_dir, setting, path):
     grids = {agent: _grid(entries[agent]["values"]) for agent in ("true",) + KINDS}
     grids["v_star"] = _grid(entries["true"]["v_star"])
     start, target = entries["true"]["start"], entries["true"]["target"]
-    shown = [_without(g, target) for g in grids.values()]
-    finite = np.concatenate([g[np.isfinite(g)] for g in shown])
-    low, high = float(finite.min()), float(finite.max())
+    low, high = plots.value_range(grids.values(), target)
     fig, axes = plots.plt.subplots(1, 4, figsize=(18, 5.2))
     for ax, (key, title) in zip(axes, PANELS):
         if key != "v_star":
@@ -75,12 +73,6 @@ def draw_setting(out_dir, setting, path):
     plots.legend_below(fig, handles, labels, ncol=2)
     fig.tight_layout(rect=(0, 0.07, 1, 1))
     plots.save(fig, path)
-
-
-def _without(grid, target):
-    grid = grid.copy()
-    grid[target[1], target[0]] = np.nan
-    return grid
 
 
 def _figure(setting):

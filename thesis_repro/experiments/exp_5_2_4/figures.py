@@ -87,11 +87,9 @@ def draw_values(out_dir, kind, path):
               ("b) exact V* (value iteration, gamma %.2f)\nmean |V - V*| over non-goal "
                "cells %.2f" % (gamma, scores["value_mae"]), "V*(s)"))
     fig, axes = plots.plt.subplots(1, 2, figsize=(11.5, 5.4))
-    tx, ty = entry["target"]
     for ax, grid, (title, label) in zip(axes, grids, panels):
-        others = np.delete(grid.reshape(-1), ty * grid.shape[1] + tx)
         image = plots.value_map(ax, grid, entry["start"], entry["target"],
-                                float(np.nanmin(others)), float(np.nanmax(others)), title,
+                                *plots.value_range([grid], entry["target"]), title,
                                 target_label="G")
         plots.colour_bar(fig, image, ax, label)
     loops = plots.path_line(axes[0], entry["real_path"], "tab:blue", "greedy path in MiniGrid")
