@@ -7,7 +7,7 @@ all: env
 
 # Create the environment if it is missing, then run the test suite.
 test: env
-	.venv/bin/python -m pytest tests
+	.venv/bin/python -m pytest -n 2 --dist loadgroup tests
 
 # Rewrite the regression tests' quick reference in results/quick/ (and only this does):
 # every experiment at quick sizes, then the quick 5.2.1 sweep over seeds 1-2.

@@ -8,6 +8,20 @@ sys.path.insert(0, os.path.dirname(os.path.dirname(__file__)))  # run_experiment
 import pytest  # noqa: E402
 
 
+def pytest_collection_modifyitems(items):
+    """Under pytest-xdist (`make test` runs `-n 2 --dist loadgroup`), the tests that share an
+    expensive fixture run on one worker, so that it is built once: the quick runs (one
+    folder, built on each other) in group `quick`, a module's own module-scoped fixtures
+    in a group of that module. Every other test goes to whichever worker is free."""
+    for item in items:
+        shared = [d for defs in item._fixtureinfo.name2fixturedefs.values() for d in defs
+                  if d.scope in ("session", "module") and d.baseid]
+        if any(d.argname.startswith("quick_") for d in shared):
+            item.add_marker(pytest.mark.xdist_group("quick"))
+        elif any(d.scope == "module" for d in shared):
+            item.add_marker(pytest.mark.xdist_group(item.module.__name__))
+
+
 def refused(capsys, argv):
     """The driver's refusal of `argv`: exit status 2 and one line on stderr, no traceback
     (argparse's errors too: no usage block). Returns that line."""

@@ -32,6 +32,7 @@ REGISTRY = {
     "output_init": "thesis_repro.experiments.exp_output_init",  # beyond the thesis: ablation
     "output_init_latent": "thesis_repro.experiments.exp_output_init_latent",  # its pixel half
     "reward_cause": "thesis_repro.experiments.exp_reward_cause",  # why the GNN reward fails
+    "claims": "thesis_repro.claims.experiment",  # the ledger of Ch 6-7's claims: last
 }
 IMPLEMENTED = tuple(REGISTRY)
 

@@ -12,8 +12,9 @@ from thesis_repro.experiments.common.json_files import read_json, to_jsonable
 
 # The distributions pinned in requirements.txt, recorded in every run record.
 PINNED = ("tensorflow", "graph-nets", "dm-sonnet", "tensorflow-probability", "cloudpickle",
-          "protobuf", "gym", "gym-minigrid", "numpy", "matplotlib", "pytest", "h5py",
-          "scikit-image", "scipy", "networkx", "imageio", "tifffile", "PyWavelets")
+          "protobuf", "gym", "gym-minigrid", "numpy", "matplotlib", "pytest", "pytest-xdist",
+          "execnet", "h5py", "scikit-image", "scipy", "networkx", "imageio", "tifffile",
+          "PyWavelets")
 
 
 def package_versions():

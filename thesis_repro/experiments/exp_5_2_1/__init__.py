@@ -189,15 +189,27 @@ def setting_result(data, trained):
             "samples": data.samples}
 
 
-def train_setting(job):
-    """Gather the data of one setting and train, save and score both model kinds."""
+def train_setting(job, kinds=KINDS, build=new_model, watch=None):
+    """Gather the data of one setting and train, save and score each model kind.
+
+    Args:
+      job: the `SettingJob`.
+      kinds: the model kinds to train.
+      build: makes a model from `layout`, `kind`, `training` and `seed` (`new_model`).
+      watch: optional `watch(kind, model, data)`, called before training: None, or a
+        callback run after every epoch (`EnvironmentModel.fit(after_epoch=)`) whose
+        `record()` is added to the model's metrics.
+    """
     data = gather_setting(job)
     layout = LAYOUTS[job.layout_name]
     trained = {}
-    for kind in KINDS:
-        model = new_model(layout=layout, kind=kind, training=job.config.training[layout["size"]],
-                          seed=init_seed(job, kind))
-        trained[kind] = train_model(job, kind, model, data)
+    for kind in kinds:
+        model = build(layout=layout, kind=kind, training=job.config.training[layout["size"]],
+                      seed=init_seed(job, kind))
+        watcher = watch(kind, model, data) if watch else None
+        trained[kind] = train_model(job, kind, model, data, after_epoch=watcher)
+        if watcher:
+            trained[kind].metrics.update(watcher.record())
     return setting_result(data, trained)
 
 

@@ -36,12 +36,12 @@ Output under `out_dir`:
   run.json         config, seeds, package versions, git revision, times
 """
 import dataclasses
+import functools
 import os
 import time
 from typing import Dict, Tuple
 
 from thesis_repro import configs, seeding
-from thesis_repro.envs import LAYOUTS
 from thesis_repro.experiments import exp_5_2_1, exp_5_2_2
 from thesis_repro.experiments.common import units
 from thesis_repro.experiments.exp_output_init import with_output_init
@@ -124,23 +124,17 @@ class ModelsJob:
         return self.setting.cost * len(self.kinds)
 
     def __call__(self):
-        job = self.setting
-        data = exp_5_2_1.gather_setting(job)
-        layout = LAYOUTS[job.layout_name]
-        trained = {}
-        for kind in self.kinds:
-            model = new_model(layout=layout, kind=kind,
-                              training=job.config.training[layout["size"]],
-                              seed=exp_5_2_1.init_seed(job, kind),
-                              reward_reads=self.reward_reads)
-            probe = GradientProbe(model, data.buffers["train"], self.gradient_epochs) \
-                if kind == "gnn" else None  # the GNN reward model's
-            if probe:
-                probe(0)
-            trained[kind] = exp_5_2_1.train_model(job, kind, model, data, after_epoch=probe)
-            if probe:
-                trained[kind].metrics["reward_gradient_norms"] = probe.norms
-        return exp_5_2_1.setting_result(data, trained)
+        return exp_5_2_1.train_setting(
+            self.setting, self.kinds, watch=self.probe,
+            build=functools.partial(new_model, reward_reads=self.reward_reads))
+
+    def probe(self, kind, model, data):
+        """The GNN reward model's gradient probe, run once before training (epoch 0)."""
+        if kind != "gnn":
+            return None
+        probe = GradientProbe(model, data.buffers["train"], self.gradient_epochs)
+        probe(0)
+        return probe
 
 
 class GradientProbe(object):
@@ -153,6 +147,9 @@ class GradientProbe(object):
     def __call__(self, epoch):
         if epoch in self.epochs:
             self.norms[str(epoch)] = self.model.gradient_norms(self.data, "reward")
+
+    def record(self):
+        return {"reward_gradient_norms": self.norms}
 
 
 def _folder(context, label):

@@ -1,0 +1,147 @@
+"""The claims ledger (`thesis_repro/claims/`) against the committed results."""
+import json
+import os
+import shutil
+
+import pytest
+
+import run_experiments
+from thesis_repro import claims
+from thesis_repro.claims import ledger
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+STORED = os.path.join(ROOT, "results")
+COMMITTED = os.path.join(STORED, "claims")
+SWEEP = "seeds/summary_5.2.1.json"
+LATENT = "5.2.3/metrics.json"
+
+
+@pytest.fixture(scope="module")
+def ledger_run(tmp_path_factory):
+    """`--experiment claims` on the committed results, by the driver: its folder."""
+    out = tmp_path_factory.mktemp("ledger")
+    assert run_experiments.main(["--experiment", "claims", "--inputs", STORED,
+                                 "--out", str(out)]) == 0
+    return out / "claims"
+
+
+def test_the_driver_regenerates_the_committed_ledger_byte_for_byte(ledger_run):
+    with open(os.path.join(COMMITTED, "CLAIMS.md")) as handle:
+        committed = handle.read()
+    assert (ledger_run / "CLAIMS.md").read_text() == committed, \
+        "results/claims/CLAIMS.md no longer follows from the committed results; rewrite it " \
+        "with: python run_experiments.py --experiment claims --overwrite"
+    assert committed.count("\n| ") >= len(claims.CLAIMS)  # a row per claim, and the counts
+
+
+def test_every_claim_reads_numbers_from_files_that_exist(ledger_run):
+    recorded = json.loads((ledger_run / "metrics.json").read_text())["claims"]
+    assert sorted(recorded) == sorted(c.id for c in claims.CLAIMS)
+    assert len({c.id for c in claims.CLAIMS}) == len(claims.CLAIMS)
+    sections = {section for section, _ in claims.SECTIONS}
+    for claim in claims.CLAIMS:
+        row = recorded[claim.id]
+        assert claim.section in sections and claim.quote and claim.rule, claim.id
+        if row["verdict"] == ledger.NOT_RUN:  # its missing file is named, and is missing
+            name = row["missing"].split(" is missing")[0]
+            assert not os.path.exists(os.path.join(STORED, name)), claim.id
+            continue
+        assert row["files"] and row["numbers"], claim.id
+        missing = [f for f in row["files"] if not os.path.isfile(os.path.join(STORED, f))]
+        assert missing == [], (claim.id, missing)
+        if claim.readme:
+            assert os.path.isfile(os.path.join(STORED, claim.readme.split("#")[0])), claim.id
+
+
+def copy_of(tmp_path, *names):
+    """A results folder holding copies of the committed files `names` only."""
+    for name in names:
+        target = tmp_path / name
+        target.parent.mkdir(parents=True, exist_ok=True)
+        shutil.copy(os.path.join(STORED, name), str(target))
+    return tmp_path
+
+
+def verdicts(root):
+    return {row.claim.id: row.verdict for row in claims.rows(str(root))}
+
+
+def edit(root, name, change):
+    path = root / name
+    data = json.loads(path.read_text())
+    change(data)
+    path.write_text(json.dumps(data))
+
+
+def test_a_changed_stored_number_flips_the_verdict_it_should(tmp_path):
+    root = copy_of(tmp_path, SWEEP, LATENT)
+    before = verdicts(root)
+    assert before["6.2c"] == ledger.SUPPORTED  # the GNN never predicts the terminal reward
+    assert before["6.4d"] == ledger.NOT_SUPPORTED  # the hinge settles near 0.05, not 1
+
+    def reward_learned(seeds):
+        def change(data):
+            for seed in seeds:
+                data["per_seed"][seed]["random_3x3_2_rooms"]["gnn"]["test_reward_on_target"] = 0.6
+        return change
+    edit(root, SWEEP, reward_learned(["1"]))
+    assert verdicts(root)["6.2c"] == ledger.PARTLY
+    edit(root, SWEEP, reward_learned(list(json.loads((root / SWEEP).read_text())["per_seed"])))
+    assert verdicts(root)["6.2c"] == ledger.NOT_SUPPORTED
+
+    def hinge_at_margin(data):
+        for unit, scores in data.items():
+            if unit.endswith("/gnn"):
+                scores["final_loss"]["hinge"] = 0.98
+    edit(root, LATENT, hinge_at_margin)
+    after = verdicts(root)
+    assert after["6.4d"] == ledger.SUPPORTED
+    assert before["6.2g"] == ledger.SUPPORTED and after["6.2g"] == ledger.NOT_SUPPORTED
+    flipped = ("6.2c", "6.2g", "6.4d")  # the claims that read the changed numbers, no other
+    assert {i: v for i, v in after.items() if i not in flipped} == \
+        {i: v for i, v in before.items() if i not in flipped}
+
+
+def test_a_claim_whose_file_lacks_its_number_fails_with_the_claims_id(tmp_path):
+    root = copy_of(tmp_path, SWEEP)
+
+    def damage(data):
+        for seed in data["per_seed"].values():
+            del seed["random_3x3_2_rooms"]["gnn"]["test_reward_on_target"]
+    edit(root, SWEEP, damage)
+    with pytest.raises(ledger.ClaimError, match=r"claim 6.2c \(5.2.1\): its evidence cannot be "
+                       r"read from seeds/summary_5.2.1.json .*test_reward_on_target"):
+        claims.rows(str(root))
+
+
+def test_a_claim_whose_file_is_missing_is_not_run_and_says_which(tmp_path):
+    rows = {r.claim.id: r for r in claims.rows(str(copy_of(tmp_path, SWEEP)))}
+    assert rows["6.2c"].verdict == ledger.SUPPORTED
+    assert rows["6.4d"].verdict == ledger.NOT_RUN
+    assert rows["6.4d"].missing == "5.2.3/metrics.json is missing"
+    page = ledger.markdown(claims.CLAIMS, ledger.record(rows.values()), claims.SECTIONS)
+    assert "(5.2.3/metrics.json is missing)" in page and "| not run |" in page
+
+
+def test_the_rerun_comparison_reads_each_kind_of_number_by_its_own_rule(tmp_path):
+    committed = {"s": {"gnn": {"test_set": {"reward": {"mse": 0.02, "target_exact_rate": 0.5},
+                                            "transition": {"mse": 1e-9}},
+                               "seconds_per_epoch": 1.0}},
+                 "m": {"nn": {"reaches_target": True, "value_mae": 0.5}}}
+    rerun = {"s": {"gnn": {"test_set": {"reward": {"mse": 0.03, "target_exact_rate": 0.75},
+                                        "transition": {"mse": 3e-9}},
+                           "seconds_per_epoch": 9.0}},
+             "m": {"nn": {"reaches_target": False, "value_mae": 0.5}}}
+    for experiment in ("5.2.1", "5.2.2"):
+        for name, data in (("%s/metrics.json" % experiment, committed),
+                           ("seeds/seed_1/%s/metrics.json" % experiment, rerun)):
+            (tmp_path / name).parent.mkdir(parents=True, exist_ok=True)
+            (tmp_path / name).write_text(json.dumps(data))
+    from thesis_repro.claims import reruns
+    kinds = reruns.record(str(tmp_path))["5.2.1"]
+    assert sorted(kinds) == ["MSE", "converged MSE", "share", "value error", "yes/no"]
+    assert kinds["MSE"]["largest"] == pytest.approx(1 / 3)  # |0.02 - 0.03| / 0.03
+    assert kinds["share"]["largest"] == 0.25 and kinds["share"]["committed"] == 0.5
+    assert kinds["yes/no"]["differ"] == 1 and kinds["value error"]["differ"] == 0
+    assert kinds["converged MSE"]["where"] == "s/gnn/test_set/transition/mse"
+    assert reruns.record(str(tmp_path / "nothing")) is None

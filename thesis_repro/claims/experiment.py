@@ -1,0 +1,66 @@
+"""`--experiment claims`: the claims ledger, written from the results folder like any
+experiment (staged, locked, with its `run.json`), after every experiment it reads.
+
+Output under `out_dir`:
+  metrics.json   `claims`: per claim id its verdict, the line it prints, its numbers, the
+                 files read; `reruns`: what rounding moved in seed 1's rerun
+  CLAIMS.md      one table per thesis section and the verdicts counted (drawn from
+                 metrics.json, so `--plot-only` rewrites it)
+  run.json       config, seed, package versions, git revision, the inputs' revisions
+"""
+import dataclasses
+import os
+
+from thesis_repro import claims
+from thesis_repro.claims import ledger, reruns
+from thesis_repro.experiments.common import units
+from thesis_repro.experiments.common.json_files import read_json
+
+EXPERIMENT_ID = "claims"
+# The experiments whose whole runs every part of the ledger reads; the seed sweep's
+# summaries, the ablations and the benchmarks are read where they exist (a claim whose
+# file is missing is "not run").
+REQUIRES = ("5.2.1", "5.2.2", "5.2.3", "5.2.4")
+LEDGER = "CLAIMS.md"
+
+
+@dataclasses.dataclass(frozen=True)
+class Config:
+    """The ledger has no settings: its rules live in each claim (`thesis_repro/claims/`)."""
+
+
+def quick_config():
+    return Config()
+
+
+def unit_names(config, seed):
+    del config, seed
+    return []  # one piece of work
+
+
+def results_root(context):
+    """The results folder the ledger reads: the one that holds its inputs."""
+    return os.path.dirname(os.path.abspath(context.inputs[REQUIRES[0]]))
+
+
+def check_inputs(context):
+    claims.rows(results_root(context))  # a claim that cannot be read fails now, by its id
+
+
+def run(context):
+    rows = claims.rows(results_root(context))
+    context.log("claims: %d claims, %s" % (len(rows), ", ".join(
+        "%d %s" % (sum(r.verdict == v for r in rows), v)
+        for v in ledger.VERDICTS + (ledger.NOT_RUN,))))
+    units.finish(context, {"claims": ledger.record(rows),
+                           "reruns": reruns.record(results_root(context))}, plot)
+
+
+def plot(out_dir):
+    """CLAIMS.md from the stored `metrics.json` (and `run.json`: a ledger of quick runs says
+    that its verdicts test the code, not the thesis)."""
+    recorded = read_json(os.path.join(out_dir, "metrics.json"))
+    quick = read_json(os.path.join(out_dir, "run.json"))["quick"]
+    page = ledger.markdown(claims.CLAIMS, recorded["claims"], claims.SECTIONS, quick=quick)
+    with open(os.path.join(out_dir, LEDGER), "w") as handle:
+        handle.write(page + "\n" + "\n".join(reruns.markdown(recorded["reruns"])))

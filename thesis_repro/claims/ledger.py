@@ -1,0 +1,137 @@
+"""A claim of the thesis, the numbers that test it, and the ledger page they make.
+
+A `Claim` holds the thesis's words (section, figure, a short quote), the experiment that
+tests it, `evidence(stored)`, which reads the stored results and returns a `Reading`
+(the numbers, and the one line the ledger prints), and `judge(reading)`, which turns
+those numbers into a verdict by the rule stated in `rule`.
+"""
+import dataclasses
+from typing import Callable, Mapping, Optional, Tuple
+
+from thesis_repro import plots
+from thesis_repro.claims.stored import Count, EvidenceError, MissingEvidence, Stored
+from thesis_repro.experiments.common import StoredFileError, UsageError
+
+SUPPORTED, PARTLY, NOT_SUPPORTED, NOT_TESTABLE = (
+    "supported", "partly", "not supported", "not testable here")
+VERDICTS = (SUPPORTED, PARTLY, NOT_SUPPORTED, NOT_TESTABLE)
+NOT_RUN = "not run"  # a file the evidence reads is missing from the results folder
+
+
+class ClaimError(UsageError):
+    """A claim's evidence cannot be read from files that exist: the message names the claim."""
+
+
+@dataclasses.dataclass(frozen=True)
+class Reading:
+    """What a claim's evidence returns."""
+    ours: str  # the number(s) as the ledger prints them, with interval or "k of n"
+    numbers: Mapping[str, float]  # every number it read, by name
+    count: Optional[Count] = None  # in how many seeds (or models) the claim holds
+
+
+@dataclasses.dataclass(frozen=True)
+class Claim:
+    id: str  # section and letter, e.g. "6.2c"
+    section: str  # the thesis section, e.g. "6.2"
+    figure: str  # the figure or research question the claim is about
+    quote: str  # the thesis's words, short
+    experiment: str  # the experiment whose results test it
+    rule: str  # the verdict rule, in words
+    evidence: Callable[[Stored], Reading]
+    judge: Callable[[Reading], str]
+    readme: str  # where a README discusses it, relative to results/ ("" if none)
+
+
+@dataclasses.dataclass(frozen=True)
+class Row:
+    """A claim as the ledger shows it."""
+    claim: Claim
+    reading: Optional[Reading]
+    verdict: str
+    files: Tuple[str, ...]  # the stored files its evidence read
+    missing: str = ""  # why there is no reading (NOT_RUN)
+
+
+def by_seeds(reading):
+    """Supported if the claim holds in every seed, partly in some, not supported in none."""
+    count = reading.count
+    return SUPPORTED if count.k == count.n else NOT_SUPPORTED if count.k == 0 else PARTLY
+
+
+def untestable(reading):
+    del reading
+    return NOT_TESTABLE
+
+
+def evaluate(claim, root):
+    """The claim's `Row` on the results folder `root`."""
+    stored = Stored(root)
+    try:
+        reading = claim.evidence(stored)
+    except MissingEvidence as error:
+        return Row(claim, None, NOT_RUN, tuple(stored.files), missing=str(error))
+    except (EvidenceError, StoredFileError, KeyError, IndexError, TypeError, ValueError) as error:
+        raise ClaimError("claim %s (%s): its evidence cannot be read from %s (%s: %s); rerun "
+                         "the experiment that writes it" % (
+                             claim.id, claim.experiment, ", ".join(stored.files) or root,
+                             error.__class__.__name__, error))
+    verdict = claim.judge(reading)
+    if verdict not in VERDICTS:
+        raise ValueError("claim %s: verdict %r is not one of %s" % (claim.id, verdict, VERDICTS))
+    return Row(claim, reading, verdict, tuple(stored.files))
+
+
+def record(rows):
+    """The ledger as plain JSON data (`metrics.json`): per claim id its verdict, the line it
+    prints, its numbers, its count and the files it read."""
+    return {row.claim.id: {
+        "verdict": row.verdict, "files": list(row.files), "missing": row.missing,
+        "ours": row.reading.ours if row.reading else "",
+        "numbers": dict(row.reading.numbers) if row.reading else {},
+        "count": [row.reading.count.k, row.reading.count.n]
+        if row.reading and row.reading.count else None} for row in rows}
+
+
+def markdown(claims, recorded, sections, quick=False):
+    """CLAIMS.md from `record`'s data: one table per thesis section, then the verdicts
+    counted per section.
+
+    Args:
+      claims: the `Claim`s, in ledger order.
+      recorded: `record(rows)` of those claims (as stored in `metrics.json`).
+      sections: `[(section id, title)]`, in the order the tables are printed.
+      quick: the ledger of `--quick` runs, whose verdicts test the code, not the thesis.
+    """
+    verdict = {claim.id: recorded[claim.id]["verdict"] for claim in claims}
+    lines = [
+        "# The thesis's claims against the stored results",
+        "",
+        "Written by `python run_experiments.py --experiment claims` (`thesis_repro/claims/`): "
+        "one row per empirical claim of thesis Sec 6.1-6.5 and Ch 7. Each number is read "
+        "from the stored results by the claim's evidence code, and the verdict follows "
+        "from it by the rule in the row. A number over seeds is mean [95% bootstrap "
+        "interval of the mean] as the seed summary stored it, or mean (smallest to largest "
+        "seed); \"k of n\" counts the seeds (or models, curves, mazes) in which the rule "
+        "holds. The last column links the README that discusses the claim.",
+        ""] + (["**Quick sizes** (`--quick`): these verdicts test the code, not the thesis.",
+                ""] if quick else [])
+    for section, title in sections:
+        chosen = [c for c in claims if c.section == section]
+        lines += ["## Sec %s %s" % (section, title), ""]
+        lines += plots.markdown_table(
+            ["id", "figure", "claim", "experiment", "ours", "rule", "verdict", "discussed in"],
+            [[c.id, c.figure, '"%s"' % c.quote, c.experiment,
+              recorded[c.id]["ours"] or "(%s)" % recorded[c.id]["missing"], c.rule,
+              "**%s**" % verdict[c.id], "[README](../%s)" % c.readme if c.readme else "-"]
+             for c in chosen])
+        lines.append("")
+    lines += ["## Verdicts per section", ""]
+    shown = VERDICTS + ((NOT_RUN,) if NOT_RUN in verdict.values() else ())
+    counted = [("Sec " + section, [c for c in claims if c.section == section])
+               for section, _ in sections] + [("all", claims)]
+    lines += plots.markdown_table(
+        ["section"] + list(shown) + ["claims"],
+        [[name] + [str(sum(verdict[c.id] == v for c in chosen)) for v in shown]
+         + [str(len(chosen))] for name, chosen in counted])
+    return "\n".join(lines) + "\n"

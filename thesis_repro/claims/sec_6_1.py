@@ -1,0 +1,150 @@
+"""Sec 6.1 (and App F, which it cites): the environment models on fixed mazes, and the
+DQNs that plan in them."""
+from thesis_repro.claims import sources as src
+from thesis_repro.claims.ledger import (NOT_SUPPORTED, PARTLY, SUPPORTED, Claim, Reading,
+                                        by_seeds)
+from thesis_repro.claims.stored import Count
+
+TITLE = "Learn environment model - fixed maze"
+FIXED = ["fixed_" + layout for layout in src.LAYOUTS]
+
+
+def fixed_transitions(stored):
+    stats = [stored.over_seeds(src.SWEEP_5_2_1, "%s/%s/test_transition_exact_rate" % (s, k))
+             for s in FIXED for k in src.KINDS]
+    rates = [v for s in stats for v in s.per_seed.values()]
+    exact = Count(sum(r == 1.0 for r in rates), len(rates))
+    return Reading(ours="test transitions rounding to the true next state: 1.000 in %s, "
+                        "lowest %.3f" % (exact.text("models"), min(rates)),
+                   numbers={"models exact": exact.k, "models": exact.n,
+                            "lowest exact rate": min(rates)}, count=exact)
+
+
+def loss_spikes(stored):
+    curves = stored.json(src.CURVES_5_2_1)
+    rises = {}
+    for setting in ("fixed_3x3_no_rooms", "fixed_3x3_2_rooms"):
+        for kind in src.KINDS:
+            for part in ("transition", "reward"):
+                curve = curves[setting][kind]["train_loss_" + part]
+                rises["%s %s %s" % (setting, kind, part)] = max(
+                    b / a for a, b in zip(curve, curve[1:]) if a > 0)
+    spiking = Count(sum(r >= 10 for r in rises.values()), len(rises))
+    return Reading(ours="largest one-epoch rise of a train loss (fixed 3x3, seed 1): x%s; "
+                        "a rise of 10x or more in %s" % (src.g(max(rises.values())),
+                                                         spiking.text("curves")),
+                   numbers=dict(rises, **{"curves spiking": spiking.k}), count=spiking)
+
+
+def two_room_outliers(stored):
+    stats = [stored.over_seeds(src.SWEEP_5_2_1, "fixed_3x3_2_rooms/%s/test_transition_exact_rate"
+                               % k) for k in src.KINDS]
+    both = src.all_of(stats, lambda rate: rate < 1.0)
+    return Reading(ours="seeds in which both models mispredict a test transition: %s "
+                        "(exact rate GNN %s, NN %s)" % (both.text(), stats[0].text(),
+                                                        stats[1].text()),
+                   numbers=src.numbers(gnn=stats[0], nn=stats[1]), count=both)
+
+
+def not_converging(stored):
+    mse = [stored.over_seeds(src.SWEEP_5_2_1, "random_3x3_2_rooms/%s/test_transition_mse" % k)
+           for k in src.KINDS]
+    exact = [stored.over_seeds(src.SWEEP_5_2_1,
+                               "random_3x3_2_rooms/%s/test_transition_exact_rate" % k)
+             for k in src.KINDS]
+    high = src.all_of(mse, lambda value: value >= 1e-3)
+    return Reading(ours="test transition MSE, random 3x3 two-room mazes: GNN %s, NN %s; "
+                        "share rounding correctly GNN %s, NN %s" % (
+                            mse[0].text(), mse[1].text(), exact[0].text(), exact[1].text()),
+                   numbers=src.numbers(gnn_mse=mse[0], nn_mse=mse[1], gnn_exact=exact[0],
+                                       nn_exact=exact[1]), count=high)
+
+
+def gnn_slower(stored):
+    rows = {(r["maze"], r["model"]): r["seconds_per_epoch"]
+            for r in stored.value(src.EPOCH_SPEED, "rows") if r["parts"] == "transition+reward"}
+    ratios = {maze: rows[maze, "gnn"] / rows[maze, "nn"] for maze in ("3x3", "5x5")}
+    slower = Count(sum(r > 1 for r in ratios.values()), len(ratios))
+    return Reading(ours="GNN / NN epoch time on CPU: %s (3x3), %s (5x5); thesis on a GPU: "
+                        "10 and 8" % (src.g(ratios["3x3"], 2), src.g(ratios["5x5"], 2)),
+                   numbers={"ratio " + m: r for m, r in ratios.items()}, count=slower)
+
+
+def optimal_paths(layouts, agents):
+    """Evidence: the DQNs of `agents` walk a shortest path on the fixed mazes `layouts`."""
+    def evidence(stored):
+        stats = {(layout, agent): stored.over_seeds(
+            src.SWEEP_5_2_2, "fixed_%s/%s/optimal_path" % (layout, agent))
+            for layout in layouts for agent in agents}
+        every = src.all_of(list(stats.values()), lambda v: v == 1.0)
+        return Reading(
+            ours="shortest path in %s (%s)" % (every.text(), "; ".join(
+                "%s %s: %s" % (layout, src.NAMES[agent], src.g(s.mean)) for (layout, agent), s
+                in stats.items())),
+            numbers={"%s %s" % key: s.mean for key, s in stats.items()}, count=every)
+    return evidence
+
+
+def gnn_reward_on_target_5x5(stored):
+    stats = [stored.over_seeds(src.SWEEP_5_2_1, "fixed_5x5_%s/gnn/test_reward_on_target" % r)
+             for r in ("no_rooms", "2_rooms")]
+    paths = [stored.over_seeds(src.SWEEP_5_2_2, "fixed_5x5_%s/gnn/optimal_path" % r)
+             for r in ("no_rooms", "2_rooms")]
+    both = src.all_of(paths, lambda v: v == 1.0)
+    return Reading(ours="GNN `R on target` %s and %s (fixed 5x5); its DQN walks a shortest "
+                        "path on both in %s" % (stats[0].text(), stats[1].text(), both.text()),
+                   numbers=src.numbers(no_rooms_reward=stats[0], rooms_reward=stats[1],
+                                       no_rooms_path=paths[0], rooms_path=paths[1]),
+                   count=both)
+
+
+def reward_problem_and_path(reading):
+    problematic = max(reading.numbers["no_rooms_reward mean"],
+                      reading.numbers["rooms_reward mean"]) < 0.5
+    return by_seeds(reading) if problematic else NOT_SUPPORTED
+
+
+CLAIMS = [
+    Claim("6.1a", "6.1", "Fig 6.2",
+          "the predicted state map to cross sections of these dotted lines", "5.2.1",
+          "supported if every fixed-maze model of every seed rounds at least 99% of its "
+          "test transitions to the true next state; partly if some do",
+          fixed_transitions,
+          lambda r: SUPPORTED if r.numbers["lowest exact rate"] >= 0.99 else PARTLY
+          if r.numbers["models exact"] else NOT_SUPPORTED, src.README_5_2_1),
+    Claim("6.1b", "6.1", "Fig 6.1", "Sometimes, the loss error spikes", "5.2.1",
+          "supported if a train loss of a fixed 3x3 model rises tenfold or more from one "
+          "epoch to the next",
+          loss_spikes, lambda r: SUPPORTED if r.count.k else NOT_SUPPORTED, src.README_5_2_1),
+    Claim("6.1c", "6.1", "Fig 6.2c/d, 6.3",
+          "there are two outliers for the predicted position of the agent for both models",
+          "5.2.1",
+          "supported in the seeds where both models mispredict a test transition of the "
+          "fixed 3x3 two-room maze (exact rate below 1)",
+          two_room_outliers, by_seeds, src.README_5_2_1),
+    Claim("6.1d", "6.1", "Fig 6.6d",
+          "the outliers cause the transition curves not to converge", "5.2.1",
+          "supported in the seeds where both models' test transition MSE on random 3x3 "
+          "two-room mazes stays at 1e-3 or above (the fixed mazes reach 1e-6 and below); "
+          "that the outliers are the cause is not separable",
+          not_converging, by_seeds, src.README_5_2_1),
+    Claim("6.1e", "6.1", "Sec 6.1 timings", "Training a GNN takes more time", "benchmarks",
+          "supported if a GNN epoch (transition and reward) takes longer than an NN epoch at "
+          "both sizes; the thesis's seconds are a laptop GPU's and are not compared",
+          gnn_slower, by_seeds, "benchmarks/README.md"),
+    Claim("6.1f", "6.1", "Fig 6.4a, 6.5a", "The target states are reached in the minimal "
+          "amount of steps (direct access to the environment)", "5.2.2",
+          "supported in the seeds where the true-maze DQN walks a shortest path on both "
+          "fixed 3x3 mazes",
+          optimal_paths(src.LAYOUTS[:2], ("true",)), by_seeds, src.README_5_2_2),
+    Claim("6.1g", "6.1", "Fig 6.4b/c, 6.5b/c", "in both cases the learned models are "
+          "sufficiently accurate to perform planning", "5.2.2",
+          "supported in the seeds where the GNN-model and the NN-model DQN both walk a "
+          "shortest path on both fixed 3x3 mazes",
+          optimal_paths(src.LAYOUTS[:2], src.KINDS), by_seeds, src.README_5_2_2),
+    Claim("6.1h", "6.1", "App F, Fig F.3, F.4", "the reward model is problematic for the GNN "
+          "to learn. Nevertheless, it still finds the optimal path", "5.2.1, 5.2.2",
+          "not supported unless the GNN's `R on target` on the fixed 5x5 mazes is below 0.5; "
+          "then supported in the seeds where its DQN walks a shortest path on both",
+          gnn_reward_on_target_5x5, reward_problem_and_path, src.README_5_2_2),
+]

@@ -1,0 +1,155 @@
+"""Sec 6.2: the environment models on random mazes (5.2.1's random-maze settings and the
+unseen Fig 5.5 mazes)."""
+from thesis_repro.claims import sources as src
+from thesis_repro.claims.ledger import Claim, Reading, by_seeds
+
+TITLE = "Learn environment model - random maze"
+
+
+def random_key(layout, kind, number):
+    return "random_%s/%s/%s" % (layout, kind, number)
+
+
+def gnn_ahead(layouts, number, lower_is_better):
+    """Evidence: the GNN's `number` beats the NN's in a seed on every one of `layouts`."""
+    def evidence(stored):
+        stats = {(layout, kind): stored.over_seeds(src.SWEEP_5_2_1,
+                                                   random_key(layout, kind, number))
+                 for layout in layouts for kind in src.KINDS}
+        seeds = sorted(stats[layouts[0], "gnn"].per_seed)
+        better = (lambda a, b: a < b) if lower_is_better else (lambda a, b: a > b)
+        ahead = sum(all(better(stats[l, "gnn"].per_seed[s], stats[l, "nn"].per_seed[s])
+                        for l in layouts) for s in seeds)
+        return Reading(
+            ours="%s, GNN vs NN: %s; GNN ahead on every one in %d of %d seeds" % (
+                number, "; ".join("%s %s vs %s" % (l, stats[l, "gnn"].text(),
+                                                   stats[l, "nn"].text()) for l in layouts),
+                ahead, len(seeds)),
+            numbers=src.numbers(**{"%s_%s" % key: s for key, s in stats.items()}),
+            count=src.Count(ahead, len(seeds)))
+    return evidence
+
+
+def gnn_reward_constant(stored):
+    gnn = [stored.over_seeds(src.SWEEP_5_2_1, random_key(l, "gnn", "test_reward_on_target"))
+           for l in src.LAYOUTS]
+    nn = [stored.over_seeds(src.SWEEP_5_2_1, random_key(l, "nn", "test_reward_on_target"))
+          for l in src.LAYOUTS]
+    never = src.all_of(gnn, lambda v: v == 0.0)
+    return Reading(
+        ours="GNN `R on target` 0 on all four random settings in %s (largest %s); NN %s" % (
+            never.text(), src.g(max(s.high for s in gnn)),
+            ", ".join(s.text(2) for s in nn)),
+        numbers=dict(src.numbers(**{"gnn_" + l: s for l, s in zip(src.LAYOUTS, gnn)}),
+                     **src.numbers(**{"nn_" + l: s for l, s in zip(src.LAYOUTS, nn)})),
+        count=never)
+
+
+def maze_exact(kinds, layouts, holds, what):
+    """Evidence: on the unseen Fig 5.5 `layouts`, each of `kinds`' share of moves that round
+    to the true next state satisfies `holds` in a seed."""
+    def evidence(stored):
+        stats = {(k, l): stored.over_seeds(src.SWEEP_5_2_1,
+                                           random_key(l, k, "maze_transition_exact_rate"))
+                 for k in kinds for l in layouts}
+        count = src.all_of(list(stats.values()), holds)
+        return Reading(
+            ours="unseen Fig 5.5 maze, share of moves predicted correctly: %s; %s in %s" % (
+                "; ".join("%s %s %s" % (src.NAMES[k], l, s.text()) for (k, l), s
+                          in stats.items()), what, count.text()),
+            numbers=src.numbers(**{"%s_%s" % key: s for key, s in stats.items()}),
+            count=count)
+    return evidence
+
+
+def gnn_reward_rooms(stored):
+    stats = [stored.over_seeds(src.SWEEP_5_2_1, random_key(l, "gnn", "test_reward_on_target"))
+             for l in src.ROOMS]
+    never = src.all_of(stats, lambda v: v < 0.5)
+    return Reading(ours="GNN `R on target`, random two-room mazes: %s (3x3), %s (5x5)" % (
+        stats[0].text(), stats[1].text()),
+        numbers=src.numbers(rooms_3x3=stats[0], rooms_5x5=stats[1]), count=never)
+
+
+def nn_bad_with_obstacles(stored):
+    rooms = [stored.over_seeds(src.SWEEP_5_2_1, random_key(l, "nn", "maze_transition_exact_rate"))
+             for l in src.ROOMS]
+    empty = [stored.over_seeds(src.SWEEP_5_2_1, random_key(l, "nn", "maze_transition_exact_rate"))
+             for l in src.EMPTY]
+    worse = sum(all(r.per_seed[s] < 0.9 for r in rooms) and all(e.per_seed[s] == 1.0
+                                                                 for e in empty)
+                for s in sorted(rooms[0].per_seed))
+    return Reading(
+        ours="NN, share of moves predicted correctly on the unseen Fig 5.5 mazes: two rooms "
+             "%s (3x3), %s (5x5); no rooms %s, %s" % tuple(s.text() for s in rooms + empty),
+        numbers=src.numbers(rooms_3x3=rooms[0], rooms_5x5=rooms[1], empty_3x3=empty[0],
+                            empty_5x5=empty[1]), count=src.Count(worse, len(rooms[0].per_seed)))
+
+
+def unseen_success(kinds, pairs, below):
+    """Evidence: 5.2.2's unseen-maze success of `kinds` on `pairs`, below `below` in a seed."""
+    def evidence(stored):
+        stats = {(k, p): stored.over_seeds(src.SWEEP_5_2_2,
+                                           "generalisation/%s/%s/success_rate" % (p, k))
+                 for k in kinds for p in pairs}
+        count = src.all_of(list(stats.values()), lambda v: v < below)
+        return Reading(
+            ours="success on 20 unseen mazes: %s; all below %s in %s" % (
+                "; ".join("%s %s %s" % (src.NAMES[k], p, s.text(2)) for (k, p), s
+                          in stats.items()), src.g(below), count.text()),
+            numbers=src.numbers(**{"%s_%s" % key: s for key, s in stats.items()}),
+            count=count)
+    return evidence
+
+
+CLAIMS = [
+    Claim("6.2a", "6.2", "Fig 6.6, 6.8",
+          "the transition model implemented using GNN is best performing", "5.2.1",
+          "supported in the seeds where the GNN's test transition MSE is below the NN's on "
+          "both random two-room settings",
+          gnn_ahead(src.ROOMS, "test_transition_mse", True), by_seeds, src.README_5_2_1),
+    Claim("6.2b", "6.2", "Fig 6.6, 6.8",
+          "the transition model implemented using GNN is best performing (without "
+          "obstacles)", "5.2.1",
+          "supported in the seeds where the GNN's test transition MSE is below the NN's on "
+          "both random no-room settings",
+          gnn_ahead(src.EMPTY, "test_transition_mse", True), by_seeds, src.README_5_2_1),
+    Claim("6.2c", "6.2", "Fig 6.6, 6.8", "the reward function for the GNN is worst because "
+          "it learns to map everything to the most seen reward, i.e. -1", "5.2.1",
+          "supported in the seeds where the GNN predicts the terminal reward for none of the "
+          "moves onto the target (`R on target` 0) on all four random settings",
+          gnn_reward_constant, by_seeds, src.README_5_2_1),
+    Claim("6.2d", "6.2", "Fig 6.7, 6.9", "the GNN predicts the state better compared to the "
+          "NN", "5.2.1",
+          "supported in the seeds where a larger share of the GNN's test transitions than "
+          "of the NN's rounds to the true next state, on both random two-room settings",
+          gnn_ahead(src.ROOMS, "test_transition_exact_rate", False), by_seeds,
+          src.README_5_2_1),
+    Claim("6.2e", "6.2", "Fig 6.7, 6.9, F.5", "GNN state predictions are not perfect either. "
+          "Especially in the case when the maze has obstacles", "5.2.1",
+          "supported in the seeds where the GNN mispredicts a move of the unseen Fig 5.5 "
+          "two-room mazes (share below 1 on both)",
+          maze_exact(("gnn",), src.ROOMS, lambda v: v < 1.0, "below 1 on both"), by_seeds,
+          src.README_5_2_1),
+    Claim("6.2f", "6.2", "Sec 6.2", "it cannot handle the generalization to unseen "
+          "environments properly, both for the GNN model and NN model", "5.2.1",
+          "supported in the seeds where both models mispredict a move of both unseen Fig 5.5 "
+          "two-room mazes",
+          maze_exact(src.KINDS, src.ROOMS, lambda v: v < 1.0, "every one below 1"), by_seeds,
+          src.README_5_2_1),
+    Claim("6.2g", "6.2", "Sec 6.2", "the GNN cannot correctly predict the reward when "
+          "obstacles are present in the maze", "5.2.1",
+          "supported in the seeds where the GNN's `R on target` is below 0.5 on both random "
+          "two-room settings",
+          gnn_reward_rooms, by_seeds, src.README_5_2_1),
+    Claim("6.2h", "6.2", "Sec 6.2", "The NN transition model performs badly when obstacles "
+          "are present in the maze", "5.2.1",
+          "supported in the seeds where the NN predicts fewer than 90% of the moves of both "
+          "unseen two-room mazes correctly and every move of both empty ones",
+          nn_bad_with_obstacles, by_seeds, src.README_5_2_1),
+    Claim("6.2i", "6.2", "Sec 6.2", "Both environment models will not be accurate enough to "
+          "be used for planning", "5.2.2",
+          "supported in the seeds where both models' DQNs succeed on fewer than 95% of the "
+          "unseen two-room mazes of both sizes; partly where some do",
+          unseen_success(src.KINDS, src.ROOMS, 0.95), by_seeds, src.README_5_2_2),
+]

@@ -1,0 +1,142 @@
+"""Sec 6.3 (and App F): DQNs that plan in the random-maze models, on the Fig 5.5 mazes and
+on unseen ones (5.2.2)."""
+from thesis_repro.claims import sources as src
+from thesis_repro.claims.ledger import Claim, Reading, by_seeds
+from thesis_repro.claims.sec_6_2 import gnn_ahead, maze_exact, unseen_success
+from thesis_repro.claims.stored import Count
+
+TITLE = "Generalization to new maze configurations"
+DRIFT = 0.5  # an imagined position more than half a cell outside the grid has left it
+NEAR = 0.1  # a value within this of -1 is "-1"
+
+
+def planning(layout, kind, number):
+    return "random_%s/%s/%s" % (layout, kind, number)
+
+
+def empty_optimal(stored):
+    paths = [stored.over_seeds(src.SWEEP_5_2_2, planning(l, k, "optimal_path"))
+             for l in src.EMPTY for k in src.KINDS]
+    unseen = [stored.over_seeds(src.SWEEP_5_2_2, "generalisation/%s/%s/success_rate" % (l, k))
+              for l in src.EMPTY for k in src.KINDS]
+    every = src.all_of(paths + unseen, lambda v: v == 1.0)
+    return Reading(
+        ours="GNN and NN shortest path on both empty Fig 5.5 mazes and success 1.00 on the "
+             "unseen empty mazes in %s (unseen success: %s)" % (
+                 every.text(), ", ".join(s.text(2) for s in unseen)),
+        numbers=src.numbers(**dict(
+            [("path_%d" % i, s) for i, s in enumerate(paths)]
+            + [("unseen_%d" % i, s) for i, s in enumerate(unseen)])), count=every)
+
+
+def per_seed(key, holds, describe):
+    """Evidence: 5.2.2's number `key` over seeds, holding by `holds` in a seed."""
+    def evidence(stored):
+        stat = stored.over_seeds(src.SWEEP_5_2_2, key)
+        count = stat.count(holds)
+        return Reading(ours="%s %s; %s" % (describe, stat.text(), count.text()),
+                       numbers=src.numbers(value=stat), count=count)
+    return evidence
+
+
+def nn_through_obstacles(stored):
+    exact = stored.over_seeds(src.SWEEP_5_2_1, planning("3x3_2_rooms", "nn",
+                                                        "maze_transition_exact_rate"))
+    reaches = stored.over_seeds(src.SWEEP_5_2_2, planning("3x3_2_rooms", "nn", "reaches_target"))
+    count = src.pairwise(exact, reaches, lambda e, r: e < 1.0 and r == 0.0)
+    return Reading(
+        ours="NN on the Fig 5.5 3x3 two-room maze: moves predicted correctly %s, its DQN "
+             "reaches the target in %s of the seeds; both fail in %s" % (
+                 exact.text(), src.g(reaches.mean, 2), count.text()),
+        numbers=src.numbers(exact=exact, reaches=reaches), count=count)
+
+
+def outside(path, size):
+    return max(max(-x, -y, x - (size - 1), y - (size - 1)) for x, y in path)
+
+
+def nn_drifts(stored):
+    maps = stored.json(src.MAPS_5_2_2)
+    drift = {layout: outside(maps["random_" + layout]["nn"]["imagined_path"],
+                             int(layout[0])) for layout in src.LAYOUTS}
+    left = Count(int(drift["5x5_2_rooms"] > DRIFT), 1)
+    return Reading(
+        ours="farthest the NN agent's imagined greedy path lies outside the grid, seed 1 "
+             "(cells; <= 0 inside): %s" % ", ".join("%s %s" % (l, src.g(d, 2))
+                                                    for l, d in drift.items()),
+        numbers=drift, count=left)
+
+
+def largest_value(grid, target):
+    """The largest `max_a Q` of a value map (rows are y), the target cell left out."""
+    return max(v for y, row in enumerate(grid) for x, v in enumerate(row)
+               if v is not None and [x, y] != list(target))
+
+
+def gnn_values_at_minus_one(stored):
+    maps, metrics = stored.json(src.MAPS_5_2_2), stored.json(src.RUN_5_2_2)
+    planned = [s for s in sorted(maps) if metrics[s]["gnn"]["reaches_target"]]
+    largest = {s: largest_value(maps[s]["gnn"]["values"], maps[s]["gnn"]["target"])
+               for s in maps}
+    near = Count(sum(abs(largest[s] + 1) <= NEAR for s in planned), len(planned))
+    return Reading(
+        ours="largest GNN-model max_a Q off the target, seed 1: %s; within %s of -1 on %s "
+             "where it reaches the target (Fig 6.13's maze: %s)" % (
+                 ", ".join(src.g(largest[s]) for s in planned), NEAR,
+                 near.text("mazes"), src.g(largest["random_5x5_2_rooms"])),
+        numbers=largest, count=near)
+
+
+CLAIMS = [
+    Claim("6.3a", "6.3", "Fig 6.10, 6.12", "In the maze configurations without obstacles, "
+          "the agent learns the optimal policy", "5.2.2",
+          "supported in the seeds where both random-maze models' DQNs walk a shortest path on "
+          "both empty Fig 5.5 mazes and succeed on every unseen empty maze",
+          empty_optimal, by_seeds, src.README_5_2_2),
+    Claim("6.3b", "6.3", "Fig 6.11b", "the learned GNN environment model ... can be used to "
+          "learn the optimal policy (3x3 maze with obstacles)", "5.2.2",
+          "supported in the seeds where the GNN-model DQN walks a shortest path on the Fig "
+          "5.5 3x3 two-room maze",
+          per_seed(planning("3x3_2_rooms", "gnn", "optimal_path"), lambda v: v == 1.0,
+                   "GNN-model DQN, shortest path (share of seeds)"), by_seeds,
+          src.README_5_2_2),
+    Claim("6.3c", "6.3", "Fig 6.11b", "the learned values do not correspond with the true "
+          "values", "5.2.2",
+          "supported in the seeds where the GNN-model DQN's mean |V - V*| on the 3x3 "
+          "two-room maze is 0.5 or more",
+          per_seed(planning("3x3_2_rooms", "gnn", "value_mae"), lambda v: v >= 0.5,
+                   "GNN-model |V - V*|"), by_seeds, src.README_5_2_2),
+    Claim("6.3d", "6.3", "Fig 6.11c", "the learned NN environment model does not adhere to "
+          "the state space and the agent thinks it can move through obstacles", "5.2.1, 5.2.2",
+          "supported in the seeds where the NN mispredicts a move of the 3x3 two-room maze "
+          "and its DQN does not reach the target",
+          nn_through_obstacles, by_seeds, src.README_5_2_2),
+    Claim("6.3e", "6.3", "Fig 6.11c, 6.13c", "The learned NN environment model does not "
+          "generalize well to other situations with obstacles", "5.2.2",
+          "supported in the seeds where the NN-model DQN succeeds on fewer than 95% of the "
+          "unseen two-room mazes of both sizes",
+          unseen_success(("nn",), src.ROOMS, 0.95), by_seeds, src.README_5_2_2),
+    Claim("6.3f", "6.3", "Fig 6.13c", "it drifts out of the maze", "5.2.2",
+          "supported if the NN agent's imagined greedy path on the 5x5 two-room maze leaves "
+          "the grid by more than half a cell (seed 1: value maps are stored for the figures' "
+          "seed only)",
+          nn_drifts, by_seeds, src.README_5_2_2),
+    Claim("6.3g", "6.3", "Sec 6.3", "The GNN does the job a bit better as a transition model",
+          "5.2.1",
+          "supported in the seeds where the GNN predicts a larger share of the moves of both "
+          "unseen Fig 5.5 two-room mazes correctly than the NN",
+          gnn_ahead(src.ROOMS, "maze_transition_exact_rate", False), by_seeds,
+          src.README_5_2_1),
+    Claim("6.3h", "6.3", "Fig 6.13b", "due to its poor reward model, it does not learn the "
+          "correct value ... Hence it is not able to learn a good policy", "5.2.2",
+          "supported in the seeds where the GNN-model DQN does not reach the target of the "
+          "5x5 two-room maze",
+          per_seed(planning("5x5_2_rooms", "gnn", "reaches_target"), lambda v: v == 0.0,
+                   "GNN-model DQN reaches the target (share of seeds)"), by_seeds,
+          src.README_5_2_2),
+    Claim("6.3i", "6.3", "App F, Fig 6.13", "the maximum value it can have is -1 due to the "
+          "reward model that maps everything to -1", "5.2.2",
+          "supported on the Fig 5.5 mazes where the GNN-model DQN reaches the target and its "
+          "largest value off the target is within 0.1 of -1 (seed 1)",
+          gnn_values_at_minus_one, by_seeds, src.README_5_2_2),
+]

@@ -1,0 +1,219 @@
+"""Sec 6.4: the state representations learned from pixels (5.2.3, five seeds)."""
+import numpy as np
+
+from thesis_repro.claims import sources as src
+from thesis_repro.claims.ledger import NOT_SUPPORTED, PARTLY, SUPPORTED, Claim, Reading, by_seeds
+from thesis_repro.claims.stored import Count, Stat
+
+TITLE = "State representation learning"
+CELLS = 25  # Environment 2's 5x5 room
+FIT = 0.95  # an affine map from latent to cell with R^2 of at least this is "the grid"
+MARKS = 0.25  # a mask marks an object when its tile differs from the floor by this much
+MARGIN = 1.0  # Eq 4.6's hinge margin (Table 5.4)
+EPOCH = 25  # Sec 6.4.1: "after 25 epochs there are no significant improvements"
+NO_GAIN = 0.10  # ... within 10% of the kept epoch's loss
+LEARNED = 0.01  # a reward MSE over every (cell, action) below this has learned Eq 5.2
+
+
+def over(stored, kind, summary_key, unit_key):
+    return stored.over_seeds(src.RUN_5_2_3, "%s/%s" % (kind, summary_key), unit_key)
+
+
+def agent_r2(unit):
+    return unit["agent_cell_affine_r2"][unit["agent_slot"]]
+
+
+def agent_slot_r2(kind):
+    def evidence(stored):
+        summary = stored.over_seeds(src.RUN_5_2_3, kind + "/agent_slot_affine_r2",
+                                    "agent_cell_affine_r2/0")
+        stat = Stat(per_seed=stored.units(src.RUN_5_2_3, kind, agent_r2).per_seed,
+                    mean=summary.mean, interval=summary.interval)
+        count = stat.count(lambda v: v >= FIT)
+        return Reading(ours="%s agent-slot affine R^2 %s; %s or more in %s" % (
+            src.NAMES[kind], stat.text(2), FIT, count.text()),
+            numbers=src.numbers(r2=stat), count=count)
+    return evidence
+
+
+def grid_points(kinds):
+    def evidence(stored):
+        points = {k: stored.units(src.RUN_5_2_3, k, "distinct_latent_points") for k in kinds}
+        steps = {k: stored.units(src.RUN_5_2_3, k, "cell_accuracy/one_step/agent_slot")
+                 for k in kinds}
+        count = src.all_of(list(points.values()), lambda v: v == CELLS)
+        step = src.all_of(list(steps.values()), lambda v: v == 1.0)
+        return Reading(
+            ours="%s distinct latent points of the 25 cells; 25 in %s; one-step cell accuracy "
+                 "1.00 in %s" % (", ".join("%s %s" % (src.NAMES[k], p.text(3)) for k, p
+                                           in points.items()), count.text(), step.text()),
+            numbers=dict(src.numbers(**{"points_" + k: p for k, p in points.items()}),
+                         **src.numbers(**{"one_step_" + k: s for k, s in steps.items()})),
+            count=src.Count(min(count.k, step.k), count.n))
+    return evidence
+
+
+def decoupled(kind, wanted):
+    def evidence(stored):
+        stat = stored.units(src.RUN_5_2_3, kind, lambda u: float(u["decoupled"]))
+        share = stored.units(src.RUN_5_2_3, kind, lambda u: min(u["variance_share"]))
+        count = stat.count(lambda v: bool(v) == wanted)
+        return Reading(ours="%s decoupled (one slot constant) in %d of %d seeds; smallest "
+                            "slot variance share %s" % (
+                                src.NAMES[kind], sum(stat.per_seed.values()), len(
+                                    stat.per_seed), share.text(2)),
+                       numbers=src.numbers(decoupled=stat, smallest_share=share), count=count)
+    return evidence
+
+
+def hinge_near_margin(stored):
+    stat = stored.units(src.RUN_5_2_3, "gnn", "final_loss/hinge")  # at the kept epoch
+    count = stat.count(lambda v: abs(v - MARGIN) <= 0.5)
+    return Reading(ours="GNN hinge term at the kept epoch %s (margin 1); within 0.5 of 1 in %s"
+                        % (stat.text(2), count.text()),
+                   numbers=src.numbers(hinge=stat), count=count)
+
+
+def converges_by_25(stored):
+    curves = stored.json(src.CURVES_5_2_3)
+    gap = {unit.split("/")[0][5:]: curves[unit]["total"][EPOCH - 1] / min(curves[unit]["total"])
+           - 1 for unit in curves if unit.endswith("/gnn")}
+    stat = src.seed_stat(gap)
+    count = stat.count(lambda v: v <= NO_GAIN)
+    return Reading(ours="GNN total loss at epoch 25 above its lowest by %s (share); within 10%% "
+                        "in %s" % (stat.text(2), count.text()),
+                   numbers=src.numbers(gap=stat), count=count)
+
+
+def dense_reward(stored):
+    mse = {k: stored.units(src.RUN_5_2_4, k, "reward_model/mse") for k in src.KINDS}
+    learned = {k: s.count(lambda v: v < LEARNED) for k, s in mse.items()}
+    return Reading(ours="reward MSE over every (cell, action): GNN %s, NN %s; below 0.01 in "
+                        "GNN %s, NN %s" % (mse["gnn"].text(2), mse["nn"].text(2),
+                                           learned["gnn"].text(), learned["nn"].text()),
+                   numbers=dict(src.numbers(gnn=mse["gnn"], nn=mse["nn"]),
+                                **{"learned " + k: c.k for k, c in learned.items()}),
+                   count=learned["gnn"])
+
+
+def both_kinds_learn(reading):
+    learned = [reading.numbers["learned gnn"], reading.numbers["learned nn"]]
+    seeds = reading.count.n
+    return SUPPORTED if min(learned) == seeds else PARTLY if max(learned) else NOT_SUPPORTED
+
+
+def extracted_alone(masks, image):
+    """Whether each of the agent and the goal has a slot whose mask marks it and not the
+    other (Fig 6.17): tiles of the example image found by colour, the floor the median."""
+    tiles = image.astype(float).reshape(5, 10, 5, 10, 3).mean(axis=(1, 3))
+    agent = np.unravel_index(np.argmax(tiles[..., 0] - tiles[..., 1]), (5, 5))  # red
+    goal = np.unravel_index(np.argmax(tiles[..., 1] - tiles[..., 0]), (5, 5))  # green
+    alone = set()
+    for slot in range(masks.shape[-1]):
+        mask = masks[..., slot]
+        marked = [abs(mask[tile] - np.median(mask)) >= MARKS for tile in (agent, goal)]
+        if marked.count(True) == 1:
+            alone.add(marked.index(True))
+    return len(alone) == 2
+
+
+def separate_objects(kind, wanted):
+    def evidence(stored):
+        seeds = sorted(u.split("/")[0][5:] for u in stored.json(src.RUN_5_2_3)
+                       if u.endswith("/" + kind))
+        alone = {s: extracted_alone(**_masks(stored, s, kind)) for s in seeds}
+        count = Count(sum(a == wanted for a in alone.values()), len(alone))
+        return Reading(ours="%s: each object extracted alone by a slot in %d of %d seeds "
+                            "(example image of each seed)" % (
+                                src.NAMES[kind], sum(alone.values()), len(alone)),
+                       numbers={"seed %s" % s: float(a) for s, a in alone.items()}, count=count)
+    return evidence
+
+
+def _masks(stored, seed, kind):
+    arrays = stored.npz("5.2.3/latents/seed_%s_%s.npz" % (seed, kind))
+    return dict(masks=arrays["example_masks"], image=arrays["example_image"])
+
+
+def pca_grid(stored):
+    """Fig 6.22: per NN seed, the two principal components' share of the variance and the
+    R^2 of the best affine map from them to the agent's cell."""
+    seeds = sorted(u.split("/")[0][5:] for u in stored.json(src.RUN_5_2_3) if u.endswith("/nn"))
+    shares, fits = {}, {}
+    for seed in seeds:
+        arrays = stored.npz("5.2.3/latents/seed_%s_nn.npz" % seed)
+        vectors = arrays["latents"].reshape(len(arrays["latents"]), -1).astype(np.float64)
+        centred = vectors - vectors.mean(axis=0)
+        _, singular, axes_t = np.linalg.svd(centred, full_matrices=False)
+        shares[seed] = float(np.sum(singular[:2] ** 2) / np.sum(singular ** 2))
+        fits[seed] = affine_r2(centred @ axes_t[:2].T, arrays["cells"].astype(np.float64))
+    share, fit = src.seed_stat(shares), src.seed_stat(fits)
+    count = src.pairwise(share, fit, lambda a, b: a >= 0.9 and b >= FIT)
+    return Reading(ours="NN: first two principal components hold %s of the variance; affine "
+                        "R^2 from them to the agent's cell %s; both high in %s" % (
+                            share.text(2), fit.text(2), count.text()),
+                   numbers=src.numbers(share=share, r2=fit), count=count)
+
+
+def affine_r2(inputs, targets):
+    """R^2 of the least-squares affine map from `inputs` to `targets` (all columns)."""
+    design = np.hstack([inputs, np.ones((len(inputs), 1))])
+    fitted = design @ np.linalg.lstsq(design, targets, rcond=None)[0]
+    return float(1 - np.sum((targets - fitted) ** 2) / np.sum((targets - targets.mean(0)) ** 2))
+
+
+CLAIMS = [
+    Claim("6.4a", "6.4.1", "Fig 6.16", "the network learned the x and y position of the "
+          "objects apart from a random rotation", "5.2.3",
+          "supported in the seeds where an affine map from the GNN's agent slot to the "
+          "agent's cell has R^2 of 0.95 or more",
+          agent_slot_r2("gnn"), by_seeds, src.README_5_2_3),
+    Claim("6.4b", "6.4.1", "Fig 6.16", "The agent adheres clearly to the underlying grid "
+          "structure ... the discrete behaviour is captured", "5.2.3",
+          "supported in the seeds where the GNN maps the 25 cells to 25 distinct latent "
+          "points and reads every one-step prediction as the right cell",
+          grid_points(("gnn",)), by_seeds, src.README_5_2_3),
+    Claim("6.4c", "6.4.1", "Fig 6.16", "the node features of the target object are all "
+          "mapped to the same point", "5.2.3",
+          "supported in the seeds where one GNN slot is constant (decoupled)",
+          decoupled("gnn", True), by_seeds, src.README_5_2_3),
+    Claim("6.4d", "6.4.1", "Fig 6.15", "the constrastive hinge loss ... does not converge to "
+          "0 but to 1 (the used margin)", "5.2.3",
+          "supported in the seeds where the GNN's hinge term at the kept epoch is within 0.5 "
+          "of the margin 1",
+          hinge_near_margin, by_seeds, src.README_5_2_3),
+    Claim("6.4e", "6.4.1", "Fig 6.15", "after 25 epochs there are no significant "
+          "improvements", "5.2.3",
+          "supported in the seeds where the GNN's total loss at epoch 25 is within 10% of its "
+          "lowest",
+          converges_by_25, by_seeds, src.README_5_2_3),
+    Claim("6.4f", "6.4.1", "Fig 6.15", "It is easier to learn a reward model for a dense "
+          "reward function", "5.2.3, 5.2.4",
+          "supported if both models' reward MSE over every (cell, action) is below 0.01 in "
+          "every seed; partly if one model's is",
+          dense_reward, both_kinds_learn, src.README_5_2_3),
+    Claim("6.4g", "6.4.1", "Fig 6.17", "The learned object extractions ... clearly extract "
+          "the individual objects", "5.2.3",
+          "supported in the seeds where the agent and the goal each have a GNN slot whose "
+          "mask marks it (0.25 from the floor's median) and not the other",
+          separate_objects("gnn", True), by_seeds, src.README_5_2_3),
+    Claim("6.4h", "6.4.2", "Fig 6.20", "the object-oriented state representation does not "
+          "succeed to decouple the states of the different objects", "5.2.3",
+          "supported in the seeds where no NN slot is constant",
+          decoupled("nn", False), by_seeds, src.README_5_2_3),
+    Claim("6.4i", "6.4.2", "Fig 6.20", "it correctly learns that there are 25 different "
+          "states", "5.2.3",
+          "supported in the seeds where the NN maps the 25 cells to 25 distinct latent points "
+          "and reads every one-step prediction as the right cell",
+          grid_points(("nn",)), by_seeds, src.README_5_2_3),
+    Claim("6.4j", "6.4.2", "Fig 6.21", "The object extractions ... are not able to separate "
+          "the 2 objects", "5.2.3",
+          "supported in the seeds where the agent or the goal has no NN slot that marks it "
+          "alone",
+          separate_objects("nn", False), by_seeds, src.README_5_2_3),
+    Claim("6.4k", "6.4.2", "Fig 6.22", "The two principal components show the underlying "
+          "grid structure of the environment, apart for a random rotation", "5.2.3",
+          "supported in the seeds where the NN's first two principal components hold 90% of "
+          "the variance and map affinely onto the agent's cell with R^2 of 0.95 or more",
+          pca_grid, by_seeds, src.README_5_2_3),
+]

@@ -1,0 +1,139 @@
+"""The stored results a claim reads: one results folder, read on demand.
+
+Every file a claim reads is named relative to the results folder (`5.2.1/metrics.json`,
+`seeds/summary_5.2.2.json`), and `Stored` remembers which ones were read, so that the
+ledger can say where each number comes from. A number over seeds is a `Stat`: its
+mean and 95% interval as the seed summary stored them, and each seed's own value.
+"""
+import dataclasses
+import os
+from typing import Mapping, Optional, Tuple
+
+import numpy as np
+
+from thesis_repro.experiments.common.json_files import read_json
+
+
+class MissingEvidence(Exception):
+    """A file a claim reads is not in the results folder (not run yet): the claim's row says
+    so and names the file."""
+
+
+class EvidenceError(Exception):
+    """A stored file lacks what a claim reads (a stale or damaged result)."""
+
+
+@dataclasses.dataclass(frozen=True)
+class Count:
+    """`k of n`: in how many of `n` seeds (or models) something holds."""
+    k: int
+    n: int
+
+    def text(self, what="seeds"):
+        return "%d of %d %s" % (self.k, self.n, what)
+
+
+@dataclasses.dataclass(frozen=True)
+class Stat:
+    """One number over seeds: each seed's value and, where a summary stored them, the
+    mean and its 95% bootstrap interval."""
+    per_seed: Mapping[str, float]
+    mean: float
+    interval: Optional[Tuple[float, float]] = None
+
+    @property
+    def low(self):
+        return min(self.per_seed.values())
+
+    @property
+    def high(self):
+        return max(self.per_seed.values())
+
+    def count(self, holds):
+        """The seeds whose value satisfies `holds(value)`."""
+        return Count(sum(bool(holds(v)) for v in self.per_seed.values()), len(self.per_seed))
+
+    def text(self, digits=3):
+        """`mean [low, high]` at `digits` significant digits (the interval when stored)."""
+        if self.interval is None:
+            return "%s (%s to %s)" % (_g(self.mean, digits), _g(self.low, digits),
+                                   _g(self.high, digits))
+        return "%s [%s, %s]" % tuple(_g(v, digits) for v in (self.mean,) + tuple(self.interval))
+
+
+def _g(value, digits):
+    return "%.*g" % (digits, value)
+
+
+def seed_stat(values):
+    """A `Stat` of per-seed values that no summary holds (no interval)."""
+    values = {str(seed): float(v) for seed, v in values.items()}
+    return Stat(per_seed=values, mean=float(np.mean(list(values.values()))))
+
+
+class Stored:
+    """The results folder `root`, read on demand; `files` lists what was read."""
+
+    def __init__(self, root):
+        self.root = root
+        self.files = []
+
+    def json(self, name):
+        """The JSON data of `root/name` (e.g. `5.2.1/metrics.json`)."""
+        path = os.path.join(self.root, name)
+        if not os.path.exists(path):
+            raise MissingEvidence("%s is missing" % name)
+        if name not in self.files:
+            self.files.append(name)
+        return read_json(path)
+
+    def npz(self, name):
+        """The arrays of `root/name` (5.2.3's latents)."""
+        path = os.path.join(self.root, name)
+        if not os.path.exists(path):
+            raise MissingEvidence("%s is missing" % name)
+        if name not in self.files:
+            self.files.append(name)
+        with np.load(path) as arrays:
+            return {key: arrays[key] for key in arrays.files}
+
+    def value(self, name, key):
+        """The entry `a/b/c` of file `name`."""
+        return lookup(self.json(name), key, name)
+
+    def over_seeds(self, name, key, unit_key=None):
+        """`key` of a seed summary (`seeds/summary_<id>.json`, or the `over_seeds` of a
+        metrics file that runs its own seeds): mean, interval and each seed's value.
+        A metrics file's units may name the number otherwise (`unit_key`)."""
+        data = self.json(name)
+        stored = lookup(data["over_seeds"], key, name + " over_seeds")
+        if "per_seed" in data:  # a sweep's summary
+            per_seed = {s: lookup(m, key, "%s per_seed/%s" % (name, s))
+                        for s, m in data["per_seed"].items()}
+        else:  # 5.2.3 and 5.2.4: units `seed_<s>/<kind>` beside `over_seeds/<kind>/...`
+            kind, rest = key.split("/", 1)
+            per_seed = {u.split("/")[0][len("seed_"):]: lookup(m, unit_key or rest,
+                                                               name + " " + u)
+                        for u, m in data.items() if u.endswith("/" + kind)}
+        return Stat(per_seed={s: float(v) for s, v in per_seed.items()}, mean=stored["mean"],
+                    interval=tuple(stored["ci95"]))
+
+    def units(self, name, kind, key):
+        """Each unit `seed_<s>/<kind>` of a metrics file (5.2.3, 5.2.4) read by `key` (an
+        `a/b` key or a function of the unit's data) as a `Stat` without interval, for
+        numbers its `over_seeds` does not summarise."""
+        data = self.json(name)
+        read = key if callable(key) else lambda unit: lookup(unit, key, name + " " + kind)
+        return seed_stat({u.split("/")[0][len("seed_"):]: read(m)
+                          for u, m in data.items() if u.endswith("/" + kind)})
+
+
+def lookup(data, key, where):
+    for part in key.split("/"):
+        if isinstance(data, dict) and part in data:
+            data = data[part]
+        elif isinstance(data, list) and part.isdigit() and int(part) < len(data):
+            data = data[int(part)]
+        else:
+            raise EvidenceError("%s has no key %s" % (where, key))
+    return data
