@@ -8,18 +8,20 @@ sys.path.insert(0, os.path.dirname(os.path.dirname(__file__)))  # run_experiment
 import pytest  # noqa: E402
 
 
+@pytest.hookimpl(tryfirst=True)  # before pytest-xdist reads the groups
 def pytest_collection_modifyitems(items):
     """Under pytest-xdist (`make test` runs `-n 2 --dist loadgroup`), the tests that share an
     expensive fixture run on one worker, so that it is built once: the quick runs (one
-    folder, built on each other) in group `quick`, a module's own module-scoped fixtures
-    in a group of that module. Every other test goes to whichever worker is free."""
+    folder, built on each other) in group `quick`, the users of a module-scoped fixture in
+    a group of that module and fixture. Every other test goes to whichever worker is free."""
     for item in items:
         shared = [d for defs in item._fixtureinfo.name2fixturedefs.values() for d in defs
                   if d.scope in ("session", "module") and d.baseid]
         if any(d.argname.startswith("quick_") for d in shared):
             item.add_marker(pytest.mark.xdist_group("quick"))
-        elif any(d.scope == "module" for d in shared):
-            item.add_marker(pytest.mark.xdist_group(item.module.__name__))
+        elif shared:
+            item.add_marker(pytest.mark.xdist_group("%s::%s" % (item.module.__name__, "+".join(
+                sorted(d.argname for d in shared)))))
 
 
 def refused(capsys, argv):

@@ -1,6 +1,7 @@
 """The claims ledger (`thesis_repro/claims/`) against the committed results."""
 import json
 import os
+import re
 import shutil
 
 import pytest
@@ -145,3 +146,63 @@ def test_the_rerun_comparison_reads_each_kind_of_number_by_its_own_rule(tmp_path
     assert kinds["yes/no"]["differ"] == 1 and kinds["value error"]["differ"] == 0
     assert kinds["converged MSE"]["where"] == "s/gnn/test_set/transition/mse"
     assert reruns.record(str(tmp_path / "nothing")) is None
+
+
+# The READMEs whose claims sections hold only the ledger's numbers (or quoted ones); the
+# others (5.2.2, E) are restated after their pending runs, and join then.
+CHECKED_READMES = ("5.2.1", "5.2.3", "5.2.4")
+CLAIMS_SECTION = "## The thesis's claims against these numbers"
+QUOTED = "Quoted from elsewhere:"  # a line of the claims section listing such numbers
+ITEM = r"[A-F]?\d+(?:\.\d+)*[a-z]?(?:/[a-z])?"
+REFERENCES = re.compile(r"\b(?:Secs?|Figs?|Eqs?|Tables?|App|Ch|RQ)\.?\s+" + ITEM
+                        + r"(?:\s*(?:,|and|/|-|to)\s*" + ITEM + r")*")
+NOT_NUMBERS = [re.compile(p) for p in (
+    r"`[^`]*`",  # code, keys and file names
+    r"\]\([^)]*\)",  # link targets
+    r"\b\d+\.\d+\.\d+\b",  # experiment ids: 5.2.1
+    r"\b[0-9a-f]{7,40}\b")]  # git revisions
+DECIMAL = re.compile(r"(?<![\w.])-?(?:\d+\.\d+(?:e[-+]?\d+)?|\d+e[-+]?\d+)(?![\w.]*\d)")
+
+
+def decimals(text):
+    """The decimal numbers (a decimal point or an exponent) of README text, without
+    section, figure and equation references, experiment ids, code and revisions."""
+    for pattern in NOT_NUMBERS + [REFERENCES]:
+        text = pattern.sub(" ", text)
+    return DECIMAL.findall(text)
+
+
+def printed_as(text, value):
+    """Whether `value` (or its magnitude: "below by 2.19") prints as `text` at its precision."""
+    if "e" in text:
+        mantissa = text.split("e")[0]
+        digits = len(mantissa.split(".")[1]) if "." in mantissa else 0
+        return "%.*e" % (digits, float(text)) in ("%.*e" % (digits, value),
+                                                  "%.*e" % (digits, abs(value)))
+    digits = len(text.split(".")[1])
+    return text in ("%.*f" % (digits, value), "%.*f" % (digits, abs(value)))
+
+
+def test_decimals_and_their_printed_precision():
+    assert decimals("Sec 6.2, Fig 6.9 and F.5, Eq 5.2: 0.0129 [0.0100, 0.0158] (`-0.5`), "
+                    "5.2.1 at dd6657a; 5e-11 to 7e-4, 0.57-1.00") == [
+        "0.0129", "0.0100", "0.0158", "5e-11", "7e-4", "0.57", "1.00"]
+    assert printed_as("0.00345", 0.0034459) and not printed_as("0.0035", 0.0034459)
+    assert printed_as("3.50e-6", 3.4996e-6) and not printed_as("4e-6", 3.4996e-6)
+    assert printed_as("2.19", -2.1913) and printed_as("-0.486", -0.48626)
+
+
+def test_every_decimal_of_a_readme_claims_section_is_a_ledger_number_or_quoted(ledger_run):
+    recorded = json.loads((ledger_run / "metrics.json").read_text())["claims"]
+    values = [v for row in recorded.values() for v in row["numbers"].values()]
+    for experiment in CHECKED_READMES:
+        with open(os.path.join(STORED, experiment, "README.md")) as handle:
+            section = handle.read().split(CLAIMS_SECTION, 1)[1].split("\n## ", 1)[0]
+        quoted = [n for line in section.splitlines() if line.startswith(QUOTED)
+                  for n in decimals(line)]
+        unmatched = [n for n in decimals(section) if n not in quoted
+                     and not any(printed_as(n, v) for v in values)]
+        assert unmatched == [], (
+            "results/%s/README.md quotes numbers in its claims section that no claim's "
+            "evidence returns at their printed precision (and that it does not list after "
+            "%r): %s" % (experiment, QUOTED, unmatched))

@@ -19,6 +19,10 @@ import pytest
 from comparison import Bitwise, is_number, mismatches, read_leaves
 from conftest import SWEEP
 
+# Its tests ask for the quick runs by name (`request.getfixturevalue`), which the
+# conftest's grouping cannot see: under pytest-xdist they run where the quick runs are.
+pytestmark = pytest.mark.xdist_group("quick")
+
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 STORED = os.path.join(ROOT, "results", "quick")
 # What each experiment stores: its scores and the data behind its figures.

@@ -230,6 +230,7 @@ def test_a_full_disk_while_the_figures_are_drawn_is_one_line(capsys, tmp_path, m
 
 # ---------------------------------------------------------------------------- stored numbers
 
+@pytest.mark.xdist_group("quick")  # asks for the quick runs by name (getfixturevalue)
 @pytest.mark.parametrize("experiment, name, key", [
     ("output_init", "metrics.json", "models/random_3x3_no_rooms/gnn/test_set/transition/mse"),
     ("E", "curves.json", "thesis/total/1")])

@@ -93,6 +93,11 @@ def record(rows):
         if row.reading and row.reading.count else None} for row in rows}
 
 
+def cell(text):
+    """A table cell: a `|` of the text (as in |V - V*|) escaped."""
+    return text.replace("|", "\\|")
+
+
 def markdown(claims, recorded, sections, quick=False):
     """CLAIMS.md from `record`'s data: one table per thesis section, then the verdicts
     counted per section.
@@ -121,9 +126,10 @@ def markdown(claims, recorded, sections, quick=False):
         lines += ["## Sec %s %s" % (section, title), ""]
         lines += plots.markdown_table(
             ["id", "figure", "claim", "experiment", "ours", "rule", "verdict", "discussed in"],
-            [[c.id, c.figure, '"%s"' % c.quote, c.experiment,
-              recorded[c.id]["ours"] or "(%s)" % recorded[c.id]["missing"], c.rule,
-              "**%s**" % verdict[c.id], "[README](../%s)" % c.readme if c.readme else "-"]
+            [[cell(text) for text in (
+                c.id, c.figure, '"%s"' % c.quote, c.experiment,
+                recorded[c.id]["ours"] or "(%s)" % recorded[c.id]["missing"], c.rule,
+                "**%s**" % verdict[c.id], "[README](../%s)" % c.readme if c.readme else "-")]
              for c in chosen])
         lines.append("")
     lines += ["## Verdicts per section", ""]

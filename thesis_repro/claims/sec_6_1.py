@@ -10,14 +10,24 @@ FIXED = ["fixed_" + layout for layout in src.LAYOUTS]
 
 
 def fixed_transitions(stored):
-    stats = [stored.over_seeds(src.SWEEP_5_2_1, "%s/%s/test_transition_exact_rate" % (s, k))
-             for s in FIXED for k in src.KINDS]
-    rates = [v for s in stats for v in s.per_seed.values()]
+    keys = ["%s/%s/test_transition_%s" % (s, k, "%s") for s in FIXED for k in src.KINDS]
+    rates = [v for key in keys for v in stored.over_seeds(
+        src.SWEEP_5_2_1, key % "exact_rate").per_seed.values()]
+    mses = [v for key in keys for v in stored.over_seeds(
+        src.SWEEP_5_2_1, key % "mse").per_seed.values()]
+    seed_one = [src.seed_one_5_2_1(stored, key % "exact_rate") for key in keys]
+    seed_one_mse = [src.seed_one_5_2_1(stored, key % "mse") for key in keys]
     exact = Count(sum(r == 1.0 for r in rates), len(rates))
-    return Reading(ours="test transitions rounding to the true next state: 1.000 in %s, "
-                        "lowest %.3f" % (exact.text("models"), min(rates)),
+    return Reading(ours="test transitions rounding to the true next state: seed 1 %.3f to %.3f "
+                        "(MSE %s to %s); five seeds 1.000 in %s, lowest %.3f (MSE %s to %s)" % (
+                            min(seed_one), max(seed_one), src.g(min(seed_one_mse), 1),
+                            src.g(max(seed_one_mse), 1), exact.text("models"), min(rates),
+                            src.g(min(mses), 1), src.g(max(mses), 1)),
                    numbers={"models exact": exact.k, "models": exact.n,
-                            "lowest exact rate": min(rates)}, count=exact)
+                            "lowest exact rate": min(rates), "seed 1 lowest": min(seed_one),
+                            "seed 1 lowest MSE": min(seed_one_mse),
+                            "seed 1 highest MSE": max(seed_one_mse),
+                            "lowest MSE": min(mses), "highest MSE": max(mses)}, count=exact)
 
 
 def loss_spikes(stored):
@@ -39,11 +49,23 @@ def loss_spikes(stored):
 def two_room_outliers(stored):
     stats = [stored.over_seeds(src.SWEEP_5_2_1, "fixed_3x3_2_rooms/%s/test_transition_exact_rate"
                                % k) for k in src.KINDS]
+    worst = {k: worst_agent_error(stored, "fixed_3x3_2_rooms", k) for k in src.KINDS}
     both = src.all_of(stats, lambda rate: rate < 1.0)
     return Reading(ours="seeds in which both models mispredict a test transition: %s "
-                        "(exact rate GNN %s, NN %s)" % (both.text(), stats[0].text(),
-                                                        stats[1].text()),
-                   numbers=src.numbers(gnn=stats[0], nn=stats[1]), count=both)
+                        "(exact rate GNN %s, NN %s); seed 1's worst agent prediction off by a "
+                        "squared error of %s (GNN) and %s (NN)" % (
+                            both.text(), stats[0].text(), stats[1].text(),
+                            src.g(worst["gnn"], 2), src.g(worst["nn"], 2)),
+                   numbers=dict(src.numbers(gnn=stats[0], nn=stats[1]),
+                                **{"worst " + k: v for k, v in worst.items()}), count=both)
+
+
+def worst_agent_error(stored, setting, kind):
+    """Seed 1's largest squared error of a predicted agent position on the test set (Fig
+    6.3; the agent is the last node, `envs/encoding.py`)."""
+    truth = stored.npz("5.2.1/data/%s_test.npz" % setting)["next_states"][:, -1]
+    predicted = stored.npz("5.2.1/predictions/%s_%s.npz" % (setting, kind))["next_states"][:, -1]
+    return float(((predicted - truth) ** 2).sum(axis=-1).max())
 
 
 def not_converging(stored):

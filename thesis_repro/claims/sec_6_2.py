@@ -20,12 +20,17 @@ def gnn_ahead(layouts, number, lower_is_better):
         better = (lambda a, b: a < b) if lower_is_better else (lambda a, b: a > b)
         ahead = sum(all(better(stats[l, "gnn"].per_seed[s], stats[l, "nn"].per_seed[s])
                         for l in layouts) for s in seeds)
+        seed_one = {key: src.seed_one_5_2_1(stored, random_key(key[0], key[1], number))
+                    for key in stats}
         return Reading(
-            ours="%s, GNN vs NN: %s; GNN ahead on every one in %d of %d seeds" % (
-                number, "; ".join("%s %s vs %s" % (l, stats[l, "gnn"].text(),
-                                                   stats[l, "nn"].text()) for l in layouts),
-                ahead, len(seeds)),
-            numbers=src.numbers(**{"%s_%s" % key: s for key, s in stats.items()}),
+            ours="%s, GNN vs NN: seed 1 %s; five seeds %s; GNN ahead on every one in %d of %d "
+                 "seeds" % (number, "; ".join("%s %s vs %s" % (
+                     l, src.g(seed_one[l, "gnn"], 2), src.g(seed_one[l, "nn"], 2))
+                     for l in layouts), "; ".join("%s %s vs %s" % (
+                         l, stats[l, "gnn"].text(), stats[l, "nn"].text()) for l in layouts),
+                     ahead, len(seeds)),
+            numbers=dict(src.numbers(**{"%s_%s" % key: s for key, s in stats.items()}),
+                         **{"seed 1 %s %s" % key: v for key, v in seed_one.items()}),
             count=src.Count(ahead, len(seeds)))
     return evidence
 
@@ -36,12 +41,16 @@ def gnn_reward_constant(stored):
     nn = [stored.over_seeds(src.SWEEP_5_2_1, random_key(l, "nn", "test_reward_on_target"))
           for l in src.LAYOUTS]
     never = src.all_of(gnn, lambda v: v == 0.0)
+    seed_one = [src.seed_one_5_2_1(stored, random_key(l, "nn", "test_reward_on_target"))
+                for l in src.LAYOUTS]
     return Reading(
-        ours="GNN `R on target` 0 on all four random settings in %s (largest %s); NN %s" % (
-            never.text(), src.g(max(s.high for s in gnn)),
-            ", ".join(s.text(2) for s in nn)),
+        ours="GNN `R on target` 0 on all four random settings in %s (largest %s); NN seed 1 "
+             "%s, five seeds %s" % (never.text(), src.g(max(s.high for s in gnn)),
+                                    ", ".join(src.g(v, 2) for v in seed_one),
+                                    ", ".join(s.text(2) for s in nn)),
         numbers=dict(src.numbers(**{"gnn_" + l: s for l, s in zip(src.LAYOUTS, gnn)}),
-                     **src.numbers(**{"nn_" + l: s for l, s in zip(src.LAYOUTS, nn)})),
+                     **src.numbers(**{"nn_" + l: s for l, s in zip(src.LAYOUTS, nn)}),
+                     **{"nn seed 1 " + l: v for l, v in zip(src.LAYOUTS, seed_one)}),
         count=never)
 
 
@@ -53,11 +62,17 @@ def maze_exact(kinds, layouts, holds, what):
                                            random_key(l, k, "maze_transition_exact_rate"))
                  for k in kinds for l in layouts}
         count = src.all_of(list(stats.values()), holds)
+        seed_one = {(k, l): stored.value(src.RUN_5_2_1, "random_%s/%s/fig_5_5_maze/transition"
+                                         % (l, k)) for k, l in stats}
         return Reading(
             ours="unseen Fig 5.5 maze, share of moves predicted correctly: %s; %s in %s" % (
-                "; ".join("%s %s %s" % (src.NAMES[k], l, s.text()) for (k, l), s
-                          in stats.items()), what, count.text()),
-            numbers=src.numbers(**{"%s_%s" % key: s for key, s in stats.items()}),
+                "; ".join("%s %s seed 1 %.3f (agent MSE %s, static %s), five seeds %s" % (
+                    src.NAMES[k], l, seed_one[k, l]["exact_rate"],
+                    src.g(seed_one[k, l]["mse_agent"], 2), src.g(seed_one[k, l]["mse_static"], 1),
+                    s.text()) for (k, l), s in stats.items()), what, count.text()),
+            numbers=dict(src.numbers(**{"%s_%s" % key: s for key, s in stats.items()}), **{
+                "seed 1 %s %s %s" % (k, l, n): seed_one[k, l][n] for k, l in seed_one
+                for n in ("exact_rate", "mse_agent", "mse_static")}),
             count=count)
     return evidence
 
@@ -79,11 +94,17 @@ def nn_bad_with_obstacles(stored):
     worse = sum(all(r.per_seed[s] < 0.9 for r in rooms) and all(e.per_seed[s] == 1.0
                                                                  for e in empty)
                 for s in sorted(rooms[0].per_seed))
+    seed_one = [src.seed_one_5_2_1(stored, random_key(l, "nn", "maze_transition_exact_rate"))
+                for l in src.ROOMS + src.EMPTY]
     return Reading(
         ours="NN, share of moves predicted correctly on the unseen Fig 5.5 mazes: two rooms "
-             "%s (3x3), %s (5x5); no rooms %s, %s" % tuple(s.text() for s in rooms + empty),
-        numbers=src.numbers(rooms_3x3=rooms[0], rooms_5x5=rooms[1], empty_3x3=empty[0],
-                            empty_5x5=empty[1]), count=src.Count(worse, len(rooms[0].per_seed)))
+             "%s (3x3), %s (5x5); no rooms %s, %s; seed 1: %s" % (
+                 tuple(s.text() for s in rooms + empty)
+                 + (", ".join("%.3f" % v for v in seed_one),)),
+        numbers=dict(src.numbers(rooms_3x3=rooms[0], rooms_5x5=rooms[1], empty_3x3=empty[0],
+                                 empty_5x5=empty[1]),
+                     **{"seed 1 " + l: v for l, v in zip(src.ROOMS + src.EMPTY, seed_one)}),
+        count=src.Count(worse, len(rooms[0].per_seed)))
 
 
 def unseen_success(kinds, pairs, below):

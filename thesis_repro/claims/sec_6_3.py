@@ -45,14 +45,15 @@ def nn_through_obstacles(stored):
     reaches = stored.over_seeds(src.SWEEP_5_2_2, planning("3x3_2_rooms", "nn", "reaches_target"))
     count = src.pairwise(exact, reaches, lambda e, r: e < 1.0 and r == 0.0)
     return Reading(
-        ours="NN on the Fig 5.5 3x3 two-room maze: moves predicted correctly %s, its DQN "
-             "reaches the target in %s of the seeds; both fail in %s" % (
+        ours="NN on the Fig 5.5 3x3 two-room maze: moves predicted correctly %s; its DQN "
+             "reaches the target in a share %s of the seeds; both fail in %s" % (
                  exact.text(), src.g(reaches.mean, 2), count.text()),
         numbers=src.numbers(exact=exact, reaches=reaches), count=count)
 
 
 def outside(path, size):
-    return max(max(-x, -y, x - (size - 1), y - (size - 1)) for x, y in path)
+    """How far the farthest point of `path` lies outside the grid, in cells (<= 0: inside)."""
+    return max(max(-x, -y, x - (size - 1), y - (size - 1)) for x, y in path) + 0.0
 
 
 def nn_drifts(stored):

@@ -38,6 +38,7 @@ def agent_slot_r2(kind):
 
 def grid_points(kinds):
     def evidence(stored):
+        fits = {k: agent_slot_r2(k)(stored) for k in kinds}
         points = {k: stored.units(src.RUN_5_2_3, k, "distinct_latent_points") for k in kinds}
         steps = {k: stored.units(src.RUN_5_2_3, k, "cell_accuracy/one_step/agent_slot")
                  for k in kinds}
@@ -45,10 +46,13 @@ def grid_points(kinds):
         step = src.all_of(list(steps.values()), lambda v: v == 1.0)
         return Reading(
             ours="%s distinct latent points of the 25 cells; 25 in %s; one-step cell accuracy "
-                 "1.00 in %s" % (", ".join("%s %s" % (src.NAMES[k], p.text(3)) for k, p
-                                           in points.items()), count.text(), step.text()),
+                 "1.00 in %s; %s" % (", ".join("%s %s" % (src.NAMES[k], p.text(3)) for k, p
+                                               in points.items()), count.text(), step.text(),
+                                     "; ".join(f.ours for f in fits.values())),
             numbers=dict(src.numbers(**{"points_" + k: p for k, p in points.items()}),
-                         **src.numbers(**{"one_step_" + k: s for k, s in steps.items()})),
+                         **src.numbers(**{"one_step_" + k: s for k, s in steps.items()}),
+                         **{"%s %s" % (k, n): v for k, f in fits.items()
+                            for n, v in f.numbers.items()}),
             count=src.Count(min(count.k, step.k), count.n))
     return evidence
 
@@ -78,20 +82,38 @@ def converges_by_25(stored):
     curves = stored.json(src.CURVES_5_2_3)
     gap = {unit.split("/")[0][5:]: curves[unit]["total"][EPOCH - 1] / min(curves[unit]["total"])
            - 1 for unit in curves if unit.endswith("/gnn")}
+    at_25 = src.seed_stat({unit.split("/")[0][5:]: curves[unit]["total"][EPOCH - 1]
+                           for unit in curves if unit.endswith("/gnn")})
+    lowest = src.seed_stat({unit.split("/")[0][5:]: min(curves[unit]["total"])
+                            for unit in curves if unit.endswith("/gnn")})
     stat = src.seed_stat(gap)
     count = stat.count(lambda v: v <= NO_GAIN)
-    return Reading(ours="GNN total loss at epoch 25 above its lowest by %s (share); within 10%% "
-                        "in %s" % (stat.text(2), count.text()),
-                   numbers=src.numbers(gap=stat), count=count)
+    return Reading(ours="GNN total loss at epoch 25 above its lowest by %s (share; seed 1: %s "
+                        "against %s); within 10%% in %s" % (
+                            stat.text(2), src.g(at_25.per_seed["1"]),
+                            src.g(lowest.per_seed["1"]), count.text()),
+                   numbers=src.numbers(gap=stat, at_25=at_25, lowest=lowest), count=count)
 
 
 def dense_reward(stored):
     mse = {k: stored.units(src.RUN_5_2_4, k, "reward_model/mse") for k in src.KINDS}
     learned = {k: s.count(lambda v: v < LEARNED) for k, s in mse.items()}
+    loss = stored.units(src.RUN_5_2_3, "gnn", "final_loss/reward")
+    spread = src.seed_stat({s: float(np.var(stored.npz(
+        "5.2.3/latents/seed_%s_gnn.npz" % s)["rewards"])) for s in loss.per_seed})
+    held_out = stored.units(src.RUN_5_2_3, "gnn", "held_out_reward_mse")
+    drawn = src.seed_stat({u.split("/")[0][5:]: m["reward_model"]["mse"] for u, m in stored.value(
+        src.OUTPUT_INIT_LATENT, "drawn/planning").items() if u.endswith("/gnn")})
     return Reading(ours="reward MSE over every (cell, action): GNN %s, NN %s; below 0.01 in "
-                        "GNN %s, NN %s" % (mse["gnn"].text(2), mse["nn"].text(2),
-                                           learned["gnn"].text(), learned["nn"].text()),
-                   numbers=dict(src.numbers(gnn=mse["gnn"], nn=mse["nn"]),
+                        "GNN %s, NN %s; the GNN's training reward loss %s against the variance "
+                        "of the buffer's rewards %s (held-out MSE %s); with drawn output "
+                        "layers the GNN's MSE is %s (output_init_latent)" % (
+                            mse["gnn"].text(2), mse["nn"].text(2), learned["gnn"].text(),
+                            learned["nn"].text(), loss.text(2), spread.text(2),
+                            held_out.text(2), drawn.text(3)),
+                   numbers=dict(src.numbers(gnn=mse["gnn"], nn=mse["nn"], gnn_loss=loss,
+                                            reward_variance=spread, held_out=held_out,
+                                            drawn=drawn),
                                 **{"learned " + k: c.k for k, c in learned.items()}),
                    count=learned["gnn"])
 
@@ -102,16 +124,22 @@ def both_kinds_learn(reading):
     return SUPPORTED if min(learned) == seeds else PARTLY if max(learned) else NOT_SUPPORTED
 
 
-def extracted_alone(masks, image):
-    """Whether each of the agent and the goal has a slot whose mask marks it and not the
-    other (Fig 6.17): tiles of the example image found by colour, the floor the median."""
+def mask_values(masks, image):
+    """Per slot, the mask on the agent's tile, on the goal's and on the floor (the median)
+    of the example image (Fig 6.17, 6.21); the tiles found by colour."""
     tiles = image.astype(float).reshape(5, 10, 5, 10, 3).mean(axis=(1, 3))
     agent = np.unravel_index(np.argmax(tiles[..., 0] - tiles[..., 1]), (5, 5))  # red
     goal = np.unravel_index(np.argmax(tiles[..., 1] - tiles[..., 0]), (5, 5))  # green
+    return [{"agent": float(masks[..., k][agent]), "goal": float(masks[..., k][goal]),
+             "floor": float(np.median(masks[..., k]))} for k in range(masks.shape[-1])]
+
+
+def extracted_alone(values):
+    """Whether each of the agent and the goal has a slot whose mask marks it (`MARKS` from
+    the floor) and not the other."""
     alone = set()
-    for slot in range(masks.shape[-1]):
-        mask = masks[..., slot]
-        marked = [abs(mask[tile] - np.median(mask)) >= MARKS for tile in (agent, goal)]
+    for slot in values:
+        marked = [abs(slot[o] - slot["floor"]) >= MARKS for o in ("agent", "goal")]
         if marked.count(True) == 1:
             alone.add(marked.index(True))
     return len(alone) == 2
@@ -121,12 +149,19 @@ def separate_objects(kind, wanted):
     def evidence(stored):
         seeds = sorted(u.split("/")[0][5:] for u in stored.json(src.RUN_5_2_3)
                        if u.endswith("/" + kind))
-        alone = {s: extracted_alone(**_masks(stored, s, kind)) for s in seeds}
+        values = {s: mask_values(**_masks(stored, s, kind)) for s in seeds}
+        alone = {s: extracted_alone(v) for s, v in values.items()}
         count = Count(sum(a == wanted for a in alone.values()), len(alone))
         return Reading(ours="%s: each object extracted alone by a slot in %d of %d seeds "
-                            "(example image of each seed)" % (
-                                src.NAMES[kind], sum(alone.values()), len(alone)),
-                       numbers={"seed %s" % s: float(a) for s, a in alone.items()}, count=count)
+                            "(example image of each seed); seed 1's masks on agent / goal / "
+                            "floor: %s" % (src.NAMES[kind], sum(alone.values()), len(alone),
+                                           "; ".join("%.2f / %.2f / %.2f" % (
+                                               v["agent"], v["goal"], v["floor"])
+                                               for v in values["1"])),
+                       numbers=dict({"seed %s" % s: float(a) for s, a in alone.items()}, **{
+                           "seed %s slot %d %s" % (s, k, o): x for s, slots in values.items()
+                           for k, slot in enumerate(slots) for o, x in slot.items()}),
+                       count=count)
     return evidence
 
 

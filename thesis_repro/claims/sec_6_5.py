@@ -11,20 +11,23 @@ DECENT = 0.5  # a mean |max_a Q - V*| below this is a decent value function
 
 def optimal_policy(kinds):
     """Evidence: from (0, 0) and from every start cell the greedy policy of each of
-    `kinds`' latent DQNs walks a shortest path."""
+    `kinds`' latent DQNs walks a shortest path (and, beside it, the same under `reward`)."""
     def evidence(stored):
         start = {k: stored.over_seeds(src.RUN_5_2_4, k + "/optimal_path") for k in kinds}
         every = {k: stored.over_seeds(src.RUN_5_2_4, k + "/every_start_optimal_path_rate",
                                       "every_start/optimal_path_rate") for k in kinds}
+        old = {k: stored.over_seeds(src.REWARD_5_2_4, k + "/every_start_success_rate",
+                                    "every_start/success_rate") for k in kinds}
         count = src.all_of(list(start.values()) + list(every.values()), lambda v: v == 1.0)
         return Reading(
             ours="%s; shortest path from (0, 0) and from all 24 starts in %s" % (
                 "; ".join("%s: shortest path from (0, 0) in a share %s of the seeds, "
-                          "shortest-path rate from the 24 starts %s" % (
-                    src.NAMES[k], src.g(start[k].mean, 2), every[k].text(2)) for k in kinds),
-                count.text()),
+                          "shortest-path rate from the 24 starts %s (`reward`: success %s)" % (
+                              src.NAMES[k], src.g(start[k].mean, 2), every[k].text(2),
+                              old[k].text(2)) for k in kinds), count.text()),
             numbers=dict(src.numbers(**{"start_" + k: s for k, s in start.items()}),
-                         **src.numbers(**{"every_" + k: s for k, s in every.items()})),
+                         **src.numbers(**{"every_" + k: s for k, s in every.items()}),
+                         **src.numbers(**{"reward_reading_" + k: s for k, s in old.items()})),
             count=count)
     return evidence
 
@@ -33,12 +36,29 @@ def offset(stored):
     signed = stored.units(src.RUN_5_2_4, "gnn", "return_gap/mean")
     size = stored.over_seeds(src.RUN_5_2_4, "gnn/return_gap_mean_absolute",
                              "return_gap/mean_absolute")
+    constant = stored.units(src.RUN_5_2_4, "gnn", "reward_model/predicted_max")
+    spread = stored.units(src.RUN_5_2_4, "gnn", lambda u: u["reward_model"]["predicted_max"]
+                          - u["reward_model"]["predicted_min"])
+    best = src.seed_stat({u.split("/")[0][5:]: max(h["returns"]) for u, h in stored.json(
+        src.HISTORIES_5_2_4).items() if u.endswith("/gnn")})
+    optimal = stored.json(src.RUN_5_2_4)["seed_1/gnn"]["optimal_return"]  # Eq 5.2 from (0, 0)
+    old = stored.over_seeds(src.REWARD_5_2_4, "gnn/return_gap_mean_absolute",
+                            "return_gap/mean_absolute")
+    old_returns = stored.json(src.REWARD_HISTORIES_5_2_4)["seed_1/gnn"]["returns"]
     count = src.pairwise(signed, size,
                          lambda s, a: abs(s) >= ONE_SIGN * a and a >= OFFSET)
     return Reading(ours="GNN: predicted minus true return per episode %s (signed mean), %s "
-                        "(mean absolute); one sign and at least 0.5 in %s" % (
-                            signed.text(3), size.text(3), count.text()),
-                   numbers=src.numbers(signed=signed, absolute=size), count=count)
+                        "(mean absolute); one sign and at least 0.5 in %s; its reward model "
+                        "predicts one value for every move (%s; largest minus smallest %s), so "
+                        "the best predicted return is %s against the true %s (`reward`: mean "
+                        "absolute gap %s; seed 1's predicted returns %s to %s)" % (
+                            signed.text(3), size.text(3), count.text(), constant.text(3),
+                            src.g(spread.high, 2), best.text(3), src.g(optimal, 2),
+                            old.text(3), src.g(min(old_returns)), src.g(max(old_returns))),
+                   numbers=dict(src.numbers(signed=signed, absolute=size, constant=constant,
+                                            best=best, reward_reading=old),
+                                optimal_return=optimal, reward_reading_lowest=min(old_returns),
+                                reward_reading_highest=max(old_returns)), count=count)
 
 
 def spikes_above_one(stored):
@@ -59,11 +79,37 @@ def some_spike(reading):
 def decent_values(stored):
     error = stored.over_seeds(src.RUN_5_2_4, "nn/value_mae")
     mse = stored.units(src.RUN_5_2_4, "nn", "reward_model/mse")
+    old = stored.over_seeds(src.REWARD_5_2_4, "nn/value_mae")
     count = src.pairwise(error, mse, lambda e, m: e < DECENT and m > 0)
-    return Reading(ours="NN: mean |max_a Q - V*| %s; reward MSE over every (cell, action) %s "
-                        "(above 0: some error); values within 0.5 in %s" % (
-                            error.text(2), mse.text(3), count.text()),
-                   numbers=src.numbers(value_error=error, reward_mse=mse), count=count)
+    return Reading(ours="NN: mean |max_a Q - V*| %s (`reward`: %s); reward MSE over every (cell, "
+                        "action) %s (above 0: some error); values within 0.5 in %s" % (
+                            error.text(2), old.text(2), mse.text(3), count.text()),
+                   numbers=src.numbers(value_error=error, reward_mse=mse, reward_reading=old),
+                   count=count)
+
+
+def relative_values_kept(stored):
+    """Sec 6.5.1: a constant offset keeps the relative values, so the greedy policy stays
+    optimal while the values are off."""
+    greedy = stored.over_seeds(src.RUN_5_2_4, "gnn/greedy_optimal_share")
+    error = stored.over_seeds(src.RUN_5_2_4, "gnn/value_mae")
+    old = stored.over_seeds(src.REWARD_5_2_4, "gnn/value_mae")
+    maps = stored.json(src.MAPS_5_2_4)["seed_1/gnn"]
+    values = [v for y, row in enumerate(maps["values"]) for x, v in enumerate(row)
+              if v is not None and [x, y] != list(maps["target"])]  # the goal's own left out
+    v_star = [v for row in maps["v_star"] for v in row if v is not None]
+    count = src.pairwise(greedy, error, lambda share, e: share == 1.0 and e >= DECENT)
+    return Reading(ours="GNN: greedy action optimal on every cell %s, while mean |max_a Q - V*| "
+                        "is %s (`reward`: %s); seed 1's values run from %s to %s, V* from %s to "
+                        "%s; both in %s" % (
+                            greedy.text(2), error.text(3), old.text(3), src.g(min(values)),
+                            src.g(max(values), 2), src.g(min(v_star)), src.g(max(v_star)),
+                            count.text()),
+                   numbers=dict(src.numbers(greedy=greedy, value_error=error,
+                                            reward_reading=old),
+                                lowest_value=min(values), highest_value=max(values),
+                                lowest_v_star=min(v_star), highest_v_star=max(v_star)),
+                   count=count)
 
 
 CLAIMS = [
@@ -82,6 +128,11 @@ CLAIMS = [
           "supported in the seeds where the GNN model's predicted minus true return has one "
           "sign (|signed mean| at least 0.9 of the mean |gap|) and is 0.5 or more",
           offset, by_seeds, src.README_5_2_4),
+    Claim("6.5g", "6.5.1", "Fig 6.24", "If this offset is constant, the relative value "
+          "difference is preserved", "5.2.4",
+          "supported in the seeds where the GNN-latent DQN's greedy action is optimal on every "
+          "cell although its values are off V* by 0.5 or more on average",
+          relative_values_kept, by_seeds, src.README_5_2_4),
     Claim("6.5d", "6.5.2", "Fig 6.26", "The DQN agent trained in latent space, using the "
           "environment model implemented with an object-oriented NN, is able to learn the "
           "optimal policy as well", "5.2.4",

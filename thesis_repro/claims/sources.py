@@ -11,6 +11,12 @@ MAPS_5_2_2 = "5.2.2/maps.json"
 RUN_5_2_3 = "5.2.3/metrics.json"  # five seeds inside (units seed_<s>/<kind>)
 CURVES_5_2_3 = "5.2.3/curves.json"
 RUN_5_2_4 = "5.2.4/metrics.json"  # five seeds inside
+MAPS_5_2_4 = "5.2.4/maps.json"
+HISTORIES_5_2_4 = "5.2.4/histories.json"
+# The same DQNs planned under the old episode end (`reward`), quoted beside the new ones
+REWARD_5_2_4 = "episode_end/reward/5.2.4/metrics.json"
+REWARD_HISTORIES_5_2_4 = "episode_end/reward/5.2.4/histories.json"
+OUTPUT_INIT_LATENT = "output_init_latent/metrics.json"  # the pixel half, both inits
 REWARD_CAUSE = "reward_cause/metrics.json"  # five seeds inside
 EPOCH_SPEED = "benchmarks/epoch_speed.json"
 
@@ -26,20 +32,43 @@ README_5_2_3 = "5.2.3/README.md#the-thesiss-claims-against-these-numbers"
 README_5_2_4 = "5.2.4/README.md#the-thesiss-claims-against-these-numbers"
 
 
+# A number of the seed summary of 5.2.1 -> where the seed-1 run's metrics.json holds it.
+RUN_KEYS_5_2_1 = {
+    "test_transition_mse": "test_set/transition/mse",
+    "test_reward_mse": "test_set/reward/mse",
+    "test_transition_exact_rate": "test_set/transition/exact_rate",
+    "test_reward_exact_rate": "test_set/reward/exact_rate",
+    "test_reward_on_target": "test_set/reward/target_exact_rate",
+    "maze_transition_exact_rate": "fig_5_5_maze/transition/exact_rate"}
+
+
+def seed_one_5_2_1(stored, key):
+    """The seed-1 run's value (`results/5.2.1`, the run the figures show) of a number that
+    the seed summary names `setting/kind/number`."""
+    setting, kind, number = key.split("/")
+    return stored.value(RUN_5_2_1, "%s/%s/%s" % (setting, kind, RUN_KEYS_5_2_1[number]))
+
+
 def g(value, digits=3):
     return "%.*g" % (digits, value)
 
 
+def common_seeds(stats):
+    """The seeds that every one of `stats` has (summaries may cover different seeds)."""
+    return sorted(set.intersection(*[set(s.per_seed) for s in stats]))
+
+
 def all_of(stats, holds):
-    """The seeds in which `holds(value)` is true for every one of `stats` (same seeds)."""
-    seeds = sorted(stats[0].per_seed)
+    """The seeds in which `holds(value)` is true for every one of `stats` (over the seeds
+    they all have)."""
+    seeds = common_seeds(stats)
     return Count(sum(all(holds(s.per_seed[seed]) for s in stats) for seed in seeds),
                  len(seeds))
 
 
 def pairwise(first, second, holds):
-    """The seeds in which `holds(first's value, second's value)`."""
-    seeds = sorted(first.per_seed)
+    """The seeds in which `holds(first's value, second's value)` (over the seeds both have)."""
+    seeds = common_seeds([first, second])
     return Count(sum(bool(holds(first.per_seed[s], second.per_seed[s])) for s in seeds),
                  len(seeds))
 
