@@ -93,6 +93,11 @@ def record(rows):
         if row.reading and row.reading.count else None} for row in rows}
 
 
+def label(section):
+    """`Sec 6.1`, or `App E` for an appendix."""
+    return ("App " if section.isalpha() else "Sec ") + section
+
+
 def cell(text):
     """A table cell: a `|` of the text (as in |V - V*|) escaped."""
     return text.replace("|", "\\|")
@@ -113,7 +118,8 @@ def markdown(claims, recorded, sections, quick=False):
         "# The thesis's claims against the stored results",
         "",
         "Written by `python run_experiments.py --experiment claims` (`thesis_repro/claims/`): "
-        "one row per empirical claim of thesis Sec 6.1-6.5 and Ch 7. Each number is read "
+        "one row per empirical claim of thesis Sec 6.1-6.5 and Ch 7, and of App E's check "
+        "against the C-SWM authors' code. Each number is read "
         "from the stored results by the claim's evidence code, and the verdict follows "
         "from it by the rule in the row. A number over seeds is mean [95% bootstrap "
         "interval of the mean] as the seed summary stored it, or mean (smallest to largest "
@@ -123,7 +129,7 @@ def markdown(claims, recorded, sections, quick=False):
                 ""] if quick else [])
     for section, title in sections:
         chosen = [c for c in claims if c.section == section]
-        lines += ["## Sec %s %s" % (section, title), ""]
+        lines += ["## %s %s" % (label(section), title), ""]
         lines += plots.markdown_table(
             ["id", "figure", "claim", "experiment", "ours", "rule", "verdict", "discussed in"],
             [[cell(text) for text in (
@@ -134,7 +140,7 @@ def markdown(claims, recorded, sections, quick=False):
         lines.append("")
     lines += ["## Verdicts per section", ""]
     shown = VERDICTS + ((NOT_RUN,) if NOT_RUN in verdict.values() else ())
-    counted = [("Sec " + section, [c for c in claims if c.section == section])
+    counted = [(label(section), [c for c in claims if c.section == section])
                for section, _ in sections] + [("all", claims)]
     lines += plots.markdown_table(
         ["section"] + list(shown) + ["claims"],
