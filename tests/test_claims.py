@@ -14,6 +14,7 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 STORED = os.path.join(ROOT, "results")
 COMMITTED = os.path.join(STORED, "claims")
 SWEEP = "seeds/summary_5.2.1.json"
+RUN = "5.2.1/metrics.json"  # seed 1, beside the sweep
 LATENT = "5.2.3/metrics.json"
 
 
@@ -75,7 +76,7 @@ def edit(root, name, change):
 
 
 def test_a_changed_stored_number_flips_the_verdict_it_should(tmp_path):
-    root = copy_of(tmp_path, SWEEP, LATENT)
+    root = copy_of(tmp_path, SWEEP, RUN, LATENT)
     before = verdicts(root)
     assert before["6.2c"] == ledger.SUPPORTED  # the GNN never predicts the terminal reward
     assert before["6.4d"] == ledger.NOT_SUPPORTED  # the hinge settles near 0.05, not 1
@@ -104,7 +105,7 @@ def test_a_changed_stored_number_flips_the_verdict_it_should(tmp_path):
 
 
 def test_a_claim_whose_file_lacks_its_number_fails_with_the_claims_id(tmp_path):
-    root = copy_of(tmp_path, SWEEP)
+    root = copy_of(tmp_path, SWEEP, RUN)
 
     def damage(data):
         for seed in data["per_seed"].values():
@@ -116,7 +117,7 @@ def test_a_claim_whose_file_lacks_its_number_fails_with_the_claims_id(tmp_path):
 
 
 def test_a_claim_whose_file_is_missing_is_not_run_and_says_which(tmp_path):
-    rows = {r.claim.id: r for r in claims.rows(str(copy_of(tmp_path, SWEEP)))}
+    rows = {r.claim.id: r for r in claims.rows(str(copy_of(tmp_path, SWEEP, RUN)))}
     assert rows["6.2c"].verdict == ledger.SUPPORTED
     assert rows["6.4d"].verdict == ledger.NOT_RUN
     assert rows["6.4d"].missing == "5.2.3/metrics.json is missing"
