@@ -12,7 +12,8 @@ PAIR = "5x5_2_rooms"  # "when the environment is larger"
 
 
 def nn_unseen(stored):
-    stats = {p: stored.over_seeds(src.SWEEP_5_2_2, "generalisation/%s/nn/success_rate" % p)
+    context = {}
+    stats = {p: src.sweep_5_2_2(stored, "generalisation/%s/nn/success_rate" % p, context)
              for p in src.LAYOUTS}
     every = src.all_of(list(stats.values()), lambda v: v < PLANS)
     rooms = src.all_of([stats[p] for p in src.ROOMS], lambda v: v < PLANS)
@@ -20,7 +21,8 @@ def nn_unseen(stored):
                         "in %s, on the two-room pairs in %s" % (
                             "; ".join("%s %s" % (p, s.text(2)) for p, s in stats.items()),
                             every.text(), rooms.text()),
-                   numbers=dict(src.numbers(**stats), **{"rooms seeds": rooms.k}), count=every)
+                   numbers=dict(src.numbers(**stats), **{"rooms seeds": rooms.k}, **context),
+                   count=every)
 
 
 def all_pairs_or_rooms(reading):
@@ -39,13 +41,15 @@ def walls_and_drift(stored):
 
 
 def larger_fails(stored):
-    small, large = (stored.over_seeds(src.SWEEP_5_2_2, "generalisation/%s/gnn/success_rate" % p)
+    context = {}
+    small, large = (src.sweep_5_2_2(stored, "generalisation/%s/gnn/success_rate" % p, context)
                     for p in src.ROOMS)
     count = src.pairwise(small, large, lambda s, l: l < PLANS and l <= s)
     return Reading(ours="GNN-model success on unseen two-room mazes: 3x3 %s, 5x5 %s; 5x5 below "
                         "0.95 and not above 3x3 in %s" % (small.text(2), large.text(2),
                                                           count.text()),
-                   numbers=src.numbers(rooms_3x3=small, rooms_5x5=large), count=count)
+                   numbers=dict(src.numbers(rooms_3x3=small, rooms_5x5=large), **context),
+                   count=count)
 
 
 def reward_is_the_cause(stored):

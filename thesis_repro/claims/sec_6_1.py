@@ -95,29 +95,35 @@ def gnn_slower(stored):
 def optimal_paths(layouts, agents):
     """Evidence: the DQNs of `agents` walk a shortest path on the fixed mazes `layouts`."""
     def evidence(stored):
-        stats = {(layout, agent): stored.over_seeds(
-            src.SWEEP_5_2_2, "fixed_%s/%s/optimal_path" % (layout, agent))
+        context = {}
+        stats = {(layout, agent): src.sweep_5_2_2(
+            stored, "fixed_%s/%s/optimal_path" % (layout, agent), context)
             for layout in layouts for agent in agents}
+        for layout in layouts:  # the value errors the README sets beside the paths
+            for agent in agents:
+                src.sweep_5_2_2(stored, "fixed_%s/%s/value_mae" % (layout, agent), context)
         every = src.all_of(list(stats.values()), lambda v: v == 1.0)
         return Reading(
             ours="shortest path in %s (%s)" % (every.text(), "; ".join(
                 "%s %s: %s" % (layout, src.NAMES[agent], src.g(s.mean)) for (layout, agent), s
                 in stats.items())),
-            numbers={"%s %s" % key: s.mean for key, s in stats.items()}, count=every)
+            numbers=dict({"%s %s" % key: s.mean for key, s in stats.items()}, **context),
+            count=every)
     return evidence
 
 
 def gnn_reward_on_target_5x5(stored):
     stats = [stored.over_seeds(src.SWEEP_5_2_1, "fixed_5x5_%s/gnn/test_reward_on_target" % r)
              for r in ("no_rooms", "2_rooms")]
-    paths = [stored.over_seeds(src.SWEEP_5_2_2, "fixed_5x5_%s/gnn/optimal_path" % r)
+    context = {}
+    paths = [src.sweep_5_2_2(stored, "fixed_5x5_%s/gnn/optimal_path" % r, context)
              for r in ("no_rooms", "2_rooms")]
     both = src.all_of(paths, lambda v: v == 1.0)
     return Reading(ours="GNN `R on target` %s and %s (fixed 5x5); its DQN walks a shortest "
                         "path on both in %s" % (stats[0].text(), stats[1].text(), both.text()),
-                   numbers=src.numbers(no_rooms_reward=stats[0], rooms_reward=stats[1],
-                                       no_rooms_path=paths[0], rooms_path=paths[1]),
-                   count=both)
+                   numbers=dict(src.numbers(no_rooms_reward=stats[0], rooms_reward=stats[1],
+                                            no_rooms_path=paths[0], rooms_path=paths[1]),
+                                **context), count=both)
 
 
 def reward_problem_and_path(reading):

@@ -110,16 +110,16 @@ def nn_bad_with_obstacles(stored):
 def unseen_success(kinds, pairs, below):
     """Evidence: 5.2.2's unseen-maze success of `kinds` on `pairs`, below `below` in a seed."""
     def evidence(stored):
-        stats = {(k, p): stored.over_seeds(src.SWEEP_5_2_2,
-                                           "generalisation/%s/%s/success_rate" % (p, k))
-                 for k in kinds for p in pairs}
+        context = {}
+        stats = {(k, p): src.sweep_5_2_2(stored, "generalisation/%s/%s/success_rate" % (p, k),
+                                         context) for k in kinds for p in pairs}
         count = src.all_of(list(stats.values()), lambda v: v < below)
         return Reading(
             ours="success on 20 unseen mazes: %s; all below %s in %s" % (
                 "; ".join("%s %s %s" % (src.NAMES[k], p, s.text(2)) for (k, p), s
                           in stats.items()), src.g(below), count.text()),
-            numbers=src.numbers(**{"%s_%s" % key: s for key, s in stats.items()}),
-            count=count)
+            numbers=dict(src.numbers(**{"%s_%s" % key: s for key, s in stats.items()}),
+                         **context), count=count)
     return evidence
 
 

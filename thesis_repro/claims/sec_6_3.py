@@ -15,9 +15,10 @@ def planning(layout, kind, number):
 
 
 def empty_optimal(stored):
-    paths = [stored.over_seeds(src.SWEEP_5_2_2, planning(l, k, "optimal_path"))
+    context = {}
+    paths = [src.sweep_5_2_2(stored, planning(l, k, "optimal_path"), context)
              for l in src.EMPTY for k in src.KINDS]
-    unseen = [stored.over_seeds(src.SWEEP_5_2_2, "generalisation/%s/%s/success_rate" % (l, k))
+    unseen = [src.sweep_5_2_2(stored, "generalisation/%s/%s/success_rate" % (l, k), context)
               for l in src.EMPTY for k in src.KINDS]
     every = src.all_of(paths + unseen, lambda v: v == 1.0)
     return Reading(
@@ -26,29 +27,34 @@ def empty_optimal(stored):
                  every.text(), ", ".join(s.text(2) for s in unseen)),
         numbers=src.numbers(**dict(
             [("path_%d" % i, s) for i, s in enumerate(paths)]
-            + [("unseen_%d" % i, s) for i, s in enumerate(unseen)])), count=every)
+            + [("unseen_%d" % i, s) for i, s in enumerate(unseen)]), **context), count=every)
 
 
-def per_seed(key, holds, describe):
-    """Evidence: 5.2.2's number `key` over seeds, holding by `holds` in a seed."""
+def per_seed(key, holds, describe, neighbours=()):
+    """Evidence: 5.2.2's number `key` over seeds, holding by `holds` in a seed (with the
+    seed-1 and old-reading values of `key` and of the `neighbours` keys)."""
     def evidence(stored):
-        stat = stored.over_seeds(src.SWEEP_5_2_2, key)
+        context = {}
+        stat = src.sweep_5_2_2(stored, key, context)
+        for near in neighbours:  # the numbers its README paragraph sets beside it
+            src.sweep_5_2_2(stored, near, context)
         count = stat.count(holds)
         return Reading(ours="%s %s; %s" % (describe, stat.text(), count.text()),
-                       numbers=src.numbers(value=stat), count=count)
+                       numbers=dict(src.numbers(value=stat), **context), count=count)
     return evidence
 
 
 def nn_through_obstacles(stored):
     exact = stored.over_seeds(src.SWEEP_5_2_1, planning("3x3_2_rooms", "nn",
                                                         "maze_transition_exact_rate"))
-    reaches = stored.over_seeds(src.SWEEP_5_2_2, planning("3x3_2_rooms", "nn", "reaches_target"))
+    context = {}
+    reaches = src.sweep_5_2_2(stored, planning("3x3_2_rooms", "nn", "reaches_target"), context)
     count = src.pairwise(exact, reaches, lambda e, r: e < 1.0 and r == 0.0)
     return Reading(
         ours="NN on the Fig 5.5 3x3 two-room maze: moves predicted correctly %s; its DQN "
              "reaches the target in a share %s of the seeds; both fail in %s" % (
                  exact.text(), src.g(reaches.mean, 2), count.text()),
-        numbers=src.numbers(exact=exact, reaches=reaches), count=count)
+        numbers=dict(src.numbers(exact=exact, reaches=reaches), **context), count=count)
 
 
 def outside(path, size):
@@ -79,13 +85,17 @@ def gnn_values_at_minus_one(stored):
     planned = [s for s in sorted(maps) if metrics[s]["gnn"]["reaches_target"]]
     largest = {s: largest_value(maps[s]["gnn"]["values"], maps[s]["gnn"]["target"])
                for s in maps}
+    old_maps = stored.json(src.REWARD_MAPS_5_2_2)  # under the old episode end, `reward`
+    old = {s: largest_value(old_maps[s]["gnn"]["values"], old_maps[s]["gnn"]["target"])
+           for s in old_maps}
     near = Count(sum(abs(largest[s] + 1) <= NEAR for s in planned), len(planned))
     return Reading(
         ours="largest GNN-model max_a Q off the target, seed 1: %s; within %s of -1 on %s "
-             "where it reaches the target (Fig 6.13's maze: %s)" % (
+             "where it reaches the target (Fig 6.13's maze: %s; `reward`: %s to %s)" % (
                  ", ".join(src.g(largest[s]) for s in planned), NEAR,
-                 near.text("mazes"), src.g(largest["random_5x5_2_rooms"])),
-        numbers=largest, count=near)
+                 near.text("mazes"), src.g(largest["random_5x5_2_rooms"]),
+                 src.g(min(old.values())), src.g(max(old.values()))),
+        numbers=dict(largest, **{"reward " + s: v for s, v in old.items()}), count=near)
 
 
 CLAIMS = [
@@ -133,7 +143,8 @@ CLAIMS = [
           "supported in the seeds where the GNN-model DQN does not reach the target of the "
           "5x5 two-room maze",
           per_seed(planning("5x5_2_rooms", "gnn", "reaches_target"), lambda v: v == 0.0,
-                   "GNN-model DQN reaches the target (share of seeds)"), by_seeds,
+                   "GNN-model DQN reaches the target (share of seeds)",
+                   neighbours=(planning("5x5_2_rooms", "gnn", "value_mae"),)), by_seeds,
           src.README_5_2_2),
     Claim("6.3i", "6.3", "App F, Fig 6.13", "the maximum value it can have is -1 due to the "
           "reward model that maps everything to -1", "5.2.2",

@@ -49,6 +49,45 @@ def seed_one_5_2_1(stored, key):
     return stored.value(RUN_5_2_1, "%s/%s/%s" % (setting, kind, RUN_KEYS_5_2_1[number]))
 
 
+REWARD_5_2_2 = "episode_end/reward/5.2.2/metrics.json"  # seed 1 under the old episode end
+REWARD_MAPS_5_2_2 = "episode_end/reward/5.2.2/maps.json"
+REWARD_SWEEP_5_2_2 = "episode_end/reward/seeds/summary_5.2.2.json"  # its five-seed sweep
+
+
+def run_key_5_2_2(key):
+    """Where a 5.2.2 run's metrics.json holds a number its seed summary names `key`."""
+    parts = key.split("/")
+    if parts[0] == "generalisation":  # generalisation/<pair>/<agent>/<number>
+        return "generalisation/%s/summary/%s/%s/mean" % tuple(parts[1:])
+    return key
+
+
+def planning_context(stored, key):
+    """Beside a 5.2.2 number of the sweep: the seed-1 run's value (`results/5.2.2`, the run
+    the figures show) and, under the old episode end (`reward`), seed 1's and the sweep's
+    mean (README paragraphs set them side by side)."""
+    numbers = {"seed 1 " + key: float(stored.value(RUN_5_2_2, run_key_5_2_2(key)) or 0.0),
+               "reward seed 1 " + key: float(stored.value(REWARD_5_2_2, run_key_5_2_2(key))
+                                             or 0.0)}
+    if key.startswith("generalisation/"):  # the interval over the 20 mazes of seed 1
+        interval = run_key_5_2_2(key)[:-len("mean")] + "ci95"
+        for name, folder in (("seed 1", RUN_5_2_2), ("reward seed 1", REWARD_5_2_2)):
+            low, high = stored.value(folder, interval)
+            numbers.update({"%s %s low" % (name, key): low, "%s %s high" % (name, key): high})
+    old = stored.over_seeds(REWARD_SWEEP_5_2_2, key)
+    numbers.update({"reward sweep %s %s" % (n, key): v for n, v in (
+        ("mean", old.mean), ("low", old.interval[0]), ("high", old.interval[1]),
+        ("min", old.low), ("max", old.high))})
+    return numbers
+
+
+def sweep_5_2_2(stored, key, context):
+    """5.2.2's number `key` over the sweep's seeds (a `Stat`); its `planning_context`
+    is added to the dict `context`, for the claim's numbers."""
+    context.update(planning_context(stored, key))
+    return stored.over_seeds(SWEEP_5_2_2, key)
+
+
 def g(value, digits=3):
     return "%.*g" % (digits, value)
 
