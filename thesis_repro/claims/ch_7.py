@@ -60,17 +60,13 @@ def reward_is_the_cause(stored):
         per_seed={seed[len("seed_"):]: lookup(rows, "%s/summary/%s/success_rate/mean" % (
             PAIR, agent), src.REWARD_CAUSE) for seed, rows in
             lookup(data, "generalisation/zeros", src.REWARD_CAUSE).items()},
-        **_summary(lookup(data, "over_seeds/generalisation/zeros/%s/%s/success_rate" % (
-            PAIR, agent), src.REWARD_CAUSE))) for agent in ("gnn", "gnn+nn")}
+        **stored.summarised(src.REWARD_CAUSE, "generalisation/zeros/%s/%s/success_rate" % (
+            PAIR, agent))) for agent in ("gnn", "gnn+nn")}
     count = src.pairwise(stats["gnn"], stats["gnn+nn"], lambda own, swapped: swapped > own)
     return Reading(ours="success on unseen 5x5 two-room mazes: GNN model %s, GNN transition "
                         "with the NN reward %s; the swap higher in %s" % (
                             stats["gnn"].text(2), stats["gnn+nn"].text(2), count.text()),
                    numbers=src.numbers(gnn=stats["gnn"], swapped=stats["gnn+nn"]), count=count)
-
-
-def _summary(stored):
-    return dict(mean=stored["mean"], interval=tuple(stored["ci95"]))
 
 
 def gnn_reward_unsuited(stored):

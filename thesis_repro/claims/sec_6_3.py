@@ -2,7 +2,7 @@
 on unseen ones (5.2.2)."""
 from thesis_repro.claims import sources as src
 from thesis_repro.claims.ledger import Claim, Reading, by_seeds
-from thesis_repro.claims.sec_6_2 import gnn_ahead, maze_exact, unseen_success
+from thesis_repro.claims.sec_6_2 import gnn_ahead, unseen_success
 from thesis_repro.claims.stored import Count
 
 TITLE = "Generalization to new maze configurations"

@@ -3,7 +3,7 @@ import numpy as np
 
 from thesis_repro.claims import sources as src
 from thesis_repro.claims.ledger import NOT_SUPPORTED, PARTLY, SUPPORTED, Claim, Reading, by_seeds
-from thesis_repro.claims.stored import Count, Stat
+from thesis_repro.claims.stored import Count, Stat, seed_stat
 
 TITLE = "State representation learning"
 CELLS = 25  # Environment 2's 5x5 room
@@ -15,20 +15,14 @@ NO_GAIN = 0.10  # ... within 10% of the kept epoch's loss
 LEARNED = 0.01  # a reward MSE over every (cell, action) below this has learned Eq 5.2
 
 
-def over(stored, kind, summary_key, unit_key):
-    return stored.over_seeds(src.RUN_5_2_3, "%s/%s" % (kind, summary_key), unit_key)
-
-
 def agent_r2(unit):
     return unit["agent_cell_affine_r2"][unit["agent_slot"]]
 
 
 def agent_slot_r2(kind):
     def evidence(stored):
-        summary = stored.over_seeds(src.RUN_5_2_3, kind + "/agent_slot_affine_r2",
-                                    "agent_cell_affine_r2/0")
         stat = Stat(per_seed=stored.units(src.RUN_5_2_3, kind, agent_r2).per_seed,
-                    mean=summary.mean, interval=summary.interval)
+                    **stored.summarised(src.RUN_5_2_3, kind + "/agent_slot_affine_r2"))
         count = stat.count(lambda v: v >= FIT)
         return Reading(ours="%s agent-slot affine R^2 %s; %s or more in %s" % (
             src.NAMES[kind], stat.text(2), FIT, count.text()),
@@ -82,11 +76,11 @@ def converges_by_25(stored):
     curves = stored.json(src.CURVES_5_2_3)
     gap = {unit.split("/")[0][5:]: curves[unit]["total"][EPOCH - 1] / min(curves[unit]["total"])
            - 1 for unit in curves if unit.endswith("/gnn")}
-    at_25 = src.seed_stat({unit.split("/")[0][5:]: curves[unit]["total"][EPOCH - 1]
+    at_25 = seed_stat({unit.split("/")[0][5:]: curves[unit]["total"][EPOCH - 1]
                            for unit in curves if unit.endswith("/gnn")})
-    lowest = src.seed_stat({unit.split("/")[0][5:]: min(curves[unit]["total"])
+    lowest = seed_stat({unit.split("/")[0][5:]: min(curves[unit]["total"])
                             for unit in curves if unit.endswith("/gnn")})
-    stat = src.seed_stat(gap)
+    stat = seed_stat(gap)
     count = stat.count(lambda v: v <= NO_GAIN)
     return Reading(ours="GNN total loss at epoch 25 above its lowest by %s (share; seed 1: %s "
                         "against %s); within 10%% in %s" % (
@@ -99,10 +93,10 @@ def dense_reward(stored):
     mse = {k: stored.units(src.RUN_5_2_4, k, "reward_model/mse") for k in src.KINDS}
     learned = {k: s.count(lambda v: v < LEARNED) for k, s in mse.items()}
     loss = stored.units(src.RUN_5_2_3, "gnn", "final_loss/reward")
-    spread = src.seed_stat({s: float(np.var(stored.npz(
+    spread = seed_stat({s: float(np.var(stored.npz(
         "5.2.3/latents/seed_%s_gnn.npz" % s)["rewards"])) for s in loss.per_seed})
     held_out = stored.units(src.RUN_5_2_3, "gnn", "held_out_reward_mse")
-    drawn = src.seed_stat({u.split("/")[0][5:]: m["reward_model"]["mse"] for u, m in stored.value(
+    drawn = seed_stat({u.split("/")[0][5:]: m["reward_model"]["mse"] for u, m in stored.value(
         src.OUTPUT_INIT_LATENT, "drawn/planning").items() if u.endswith("/gnn")})
     return Reading(ours="reward MSE over every (cell, action): GNN %s, NN %s; below 0.01 in "
                         "GNN %s, NN %s; the GNN's training reward loss %s against the variance "
@@ -182,7 +176,7 @@ def pca_grid(stored):
         _, singular, axes_t = np.linalg.svd(centred, full_matrices=False)
         shares[seed] = float(np.sum(singular[:2] ** 2) / np.sum(singular ** 2))
         fits[seed] = affine_r2(centred @ axes_t[:2].T, arrays["cells"].astype(np.float64))
-    share, fit = src.seed_stat(shares), src.seed_stat(fits)
+    share, fit = seed_stat(shares), seed_stat(fits)
     count = src.pairwise(share, fit, lambda a, b: a >= 0.9 and b >= FIT)
     return Reading(ours="NN: first two principal components hold %s of the variance; affine "
                         "R^2 from them to the agent's cell %s; both high in %s" % (

@@ -2,6 +2,7 @@
 from thesis_repro.claims import sources as src
 from thesis_repro.claims.ledger import NOT_SUPPORTED, SUPPORTED, Claim, Reading, by_seeds
 from thesis_repro.claims.sec_6_4 import grid_points
+from thesis_repro.claims.stored import seed_stat
 
 TITLE = "Planning in latent space"
 ONE_SIGN = 0.9  # |mean signed gap| at least this share of the mean |gap|: an offset
@@ -39,7 +40,7 @@ def offset(stored):
     constant = stored.units(src.RUN_5_2_4, "gnn", "reward_model/predicted_max")
     spread = stored.units(src.RUN_5_2_4, "gnn", lambda u: u["reward_model"]["predicted_max"]
                           - u["reward_model"]["predicted_min"])
-    best = src.seed_stat({u.split("/")[0][5:]: max(h["returns"]) for u, h in stored.json(
+    best = seed_stat({u.split("/")[0][5:]: max(h["returns"]) for u, h in stored.json(
         src.HISTORIES_5_2_4).items() if u.endswith("/gnn")})
     optimal = stored.json(src.RUN_5_2_4)["seed_1/gnn"]["optimal_return"]  # Eq 5.2 from (0, 0)
     old = stored.over_seeds(src.REWARD_5_2_4, "gnn/return_gap_mean_absolute",
@@ -63,7 +64,7 @@ def offset(stored):
 
 def spikes_above_one(stored):
     histories = stored.json("5.2.4/histories.json")
-    highest = src.seed_stat({u.split("/")[0][5:]: max(h["returns"]) for u, h in histories.items()
+    highest = seed_stat({u.split("/")[0][5:]: max(h["returns"]) for u, h in histories.items()
                              if u.endswith("/nn")})
     count = highest.count(lambda v: v > 1.0)
     return Reading(ours="highest predicted return of an NN-model episode %s (the best true "

@@ -1,5 +1,5 @@
 """The stored files the claims read, and the readings several sections share."""
-from thesis_repro.claims.stored import Count, Stat, seed_stat
+from thesis_repro.claims.stored import Count, Stat
 
 SWEEP_5_2_1 = "seeds/summary_5.2.1.json"  # 5.2.1 over seeds 1-5 (the seed sweep)
 SWEEP_5_2_2 = "seeds/summary_5.2.2.json"  # 5.2.2 over seeds 1-5

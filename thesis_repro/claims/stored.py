@@ -118,6 +118,12 @@ class Stored:
         return Stat(per_seed={s: float(v) for s, v in per_seed.items()}, mean=stored["mean"],
                     interval=tuple(stored["ci95"]))
 
+    def summarised(self, name, key):
+        """Only the stored mean and 95% interval of `over_seeds/key` (`Stat` fields), for a
+        number whose seeds are read otherwise."""
+        stored = lookup(self.json(name)["over_seeds"], key, name + " over_seeds")
+        return dict(mean=stored["mean"], interval=tuple(stored["ci95"]))
+
     def units(self, name, kind, key):
         """Each unit `seed_<s>/<kind>` of a metrics file (5.2.3, 5.2.4) read by `key` (an
         `a/b` key or a function of the unit's data) as a `Stat` without interval, for
