@@ -149,13 +149,13 @@ def test_the_rerun_comparison_reads_each_kind_of_number_by_its_own_rule(tmp_path
     assert reruns.record(str(tmp_path / "nothing")) is None
 
 
-# The READMEs whose claims sections hold only the ledger's numbers (or quoted ones); the
-# others (5.2.2, E) are restated after their pending runs, and join then.
-CHECKED_READMES = ("5.2.1", "5.2.3", "5.2.4")
+# The READMEs whose claims sections hold only the ledger's numbers (or quoted ones); E's
+# joins when the authors' run it discusses (results/E_authors) is in.
+CHECKED_READMES = ("5.2.1", "5.2.2", "5.2.3", "5.2.4")
 CLAIMS_SECTION = "## The thesis's claims against these numbers"
 QUOTED = "Quoted from elsewhere:"  # a line of the claims section listing such numbers
 ITEM = r"[A-F]?\d+(?:\.\d+)*[a-z]?(?:/[a-z])?"
-REFERENCES = re.compile(r"\b(?:Secs?|Figs?|Eqs?|Tables?|App|Ch|RQ)\.?\s+" + ITEM
+REFERENCES = re.compile(r"\b(?:Secs?|Sections?|Figs?|Figures?|Eqs?|Tables?|App|Ch|RQ)\.?\s+" + ITEM
                         + r"(?:\s*(?:,|and|/|-|to)\s*" + ITEM + r")*")
 NOT_NUMBERS = [re.compile(p) for p in (
     r"`[^`]*`",  # code, keys and file names
@@ -185,8 +185,8 @@ def printed_as(text, value):
 
 
 def test_decimals_and_their_printed_precision():
-    assert decimals("Sec 6.2, Fig 6.9 and F.5, Eq 5.2: 0.0129 [0.0100, 0.0158] (`-0.5`), "
-                    "5.2.1 at dd6657a; 5e-11 to 7e-4, 0.57-1.00") == [
+    assert decimals("Sec 6.2, Fig 6.9 and F.5, see Figure 6.11b, Eq 5.2: 0.0129 [0.0100, "
+                    "0.0158] (`-0.5`), 5.2.1 at dd6657a; 5e-11 to 7e-4, 0.57-1.00") == [
         "0.0129", "0.0100", "0.0158", "5e-11", "7e-4", "0.57", "1.00"]
     assert printed_as("0.00345", 0.0034459) and not printed_as("0.0035", 0.0034459)
     assert printed_as("3.50e-6", 3.4996e-6) and not printed_as("4e-6", 3.4996e-6)

@@ -20,6 +20,9 @@ def empty_optimal(stored):
              for l in src.EMPTY for k in src.KINDS]
     unseen = [src.sweep_5_2_2(stored, "generalisation/%s/%s/success_rate" % (l, k), context)
               for l in src.EMPTY for k in src.KINDS]
+    for layout in src.EMPTY:  # the value errors its README paragraph sets beside them
+        for kind in src.KINDS:
+            src.sweep_5_2_2(stored, planning(layout, kind, "value_mae"), context)
     every = src.all_of(paths + unseen, lambda v: v == 1.0)
     return Reading(
         ours="GNN and NN shortest path on both empty Fig 5.5 mazes and success 1.00 on the "

@@ -82,10 +82,11 @@ def planning_context(stored, key):
 
 
 def sweep_5_2_2(stored, key, context):
-    """5.2.2's number `key` over the sweep's seeds (a `Stat`); its `planning_context`
-    is added to the dict `context`, for the claim's numbers."""
-    context.update(planning_context(stored, key))
-    return stored.over_seeds(SWEEP_5_2_2, key)
+    """5.2.2's number `key` over the sweep's seeds (a `Stat`); it and its
+    `planning_context` are added to the dict `context`, for the claim's numbers."""
+    stat = stored.over_seeds(SWEEP_5_2_2, key)
+    context.update(planning_context(stored, key), **numbers(**{key: stat}))
+    return stat
 
 
 def g(value, digits=3):
