@@ -19,7 +19,7 @@ def fixed_transitions(stored):
     seed_one_mse = [src.seed_one_5_2_1(stored, key % "mse") for key in keys]
     exact = Count(sum(r == 1.0 for r in rates), len(rates))
     return Reading(ours="test transitions rounding to the true next state: seed 1 %.3f to %.3f "
-                        "(MSE %s to %s); five seeds 1.000 in %s, lowest %.3f (MSE %s to %s)" % (
+                        "(MSE %s to %s); the sweep: 1.000 in %s, lowest %.3f (MSE %s to %s)" % (
                             min(seed_one), max(seed_one), src.g(min(seed_one_mse), 1),
                             src.g(max(seed_one_mse), 1), exact.text("models"), min(rates),
                             src.g(min(mses), 1), src.g(max(mses), 1)),

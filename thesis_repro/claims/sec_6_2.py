@@ -23,7 +23,7 @@ def gnn_ahead(layouts, number, lower_is_better):
         seed_one = {key: src.seed_one_5_2_1(stored, random_key(key[0], key[1], number))
                     for key in stats}
         return Reading(
-            ours="%s, GNN vs NN: seed 1 %s; five seeds %s; GNN ahead on every one in %d of %d "
+            ours="%s, GNN vs NN: seed 1 %s; the sweep %s; GNN ahead on every one in %d of %d "
                  "seeds" % (number, "; ".join("%s %s vs %s" % (
                      l, src.g(seed_one[l, "gnn"], 2), src.g(seed_one[l, "nn"], 2))
                      for l in layouts), "; ".join("%s %s vs %s" % (
@@ -45,7 +45,7 @@ def gnn_reward_constant(stored):
                 for l in src.LAYOUTS]
     return Reading(
         ours="GNN `R on target` 0 on all four random settings in %s (largest %s); NN seed 1 "
-             "%s, five seeds %s" % (never.text(), src.g(max(s.high for s in gnn)),
+             "%s, the sweep %s" % (never.text(), src.g(max(s.high for s in gnn)),
                                     ", ".join(src.g(v, 2) for v in seed_one),
                                     ", ".join(s.text(2) for s in nn)),
         numbers=dict(src.numbers(**{"gnn_" + l: s for l, s in zip(src.LAYOUTS, gnn)}),
@@ -66,7 +66,7 @@ def maze_exact(kinds, layouts, holds, what):
                                          % (l, k)) for k, l in stats}
         return Reading(
             ours="unseen Fig 5.5 maze, share of moves predicted correctly: %s; %s in %s" % (
-                "; ".join("%s %s seed 1 %.3f (agent MSE %s, static %s), five seeds %s" % (
+                "; ".join("%s %s seed 1 %.3f (agent MSE %s, static %s), the sweep %s" % (
                     src.NAMES[k], l, seed_one[k, l]["exact_rate"],
                     src.g(seed_one[k, l]["mse_agent"], 2), src.g(seed_one[k, l]["mse_static"], 1),
                     s.text()) for (k, l), s in stats.items()), what, count.text()),
