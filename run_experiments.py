@@ -268,7 +268,7 @@ def run_one(args, module, context):
     with output_folders.staged_output(context.out_dir, manifest(context), context.log,
                                       resume=not args.no_resume) as staging:
         try:
-            module.run(dataclasses.replace(context, out_dir=staging))
+            module.run(dataclasses.replace(context, out_dir=staging, started=time.time()))
         except Exception as error:
             if not common.is_disk_full(error):
                 raise

@@ -17,7 +17,7 @@ reports in one line.
 """
 import dataclasses
 import errno
-from typing import Any, Mapping, Tuple
+from typing import Any, Mapping, Optional, Tuple
 
 from thesis_repro.progress import Progress
 
@@ -53,3 +53,4 @@ class RunContext:
     only: Tuple[str, ...] = ()  # the units to run (`--only`); () runs them all
     workers: int = 1
     log: Progress = dataclasses.field(default_factory=Progress)
+    started: Optional[float] = None  # when the driver began this run (time.time())

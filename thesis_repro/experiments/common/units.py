@@ -181,8 +181,12 @@ def finish(context, metrics, plot, **record):
       context: the run's `RunContext`.
       metrics: the run's scores, plain JSON data.
       plot: `plot(out_dir)`, the experiment's figure drawing (skipped with `--only`).
-      **record: further entries of `run.json` (sample counts, timings, ...).
+      **record: further entries of `run.json` (sample counts, timings, ...). Every record
+        holds `wall_minutes_this_run`: the minutes since the driver began this run (small
+        when it resumed finished units).
     """
+    if context.started is not None:
+        record.setdefault("wall_minutes_this_run", (time.time() - context.started) / 60.0)
     write_json(os.path.join(context.out_dir, "metrics.json"), metrics)
     unit_revisions = sorted({u["git_revision"] for u in finished_units(context.out_dir)})
     write_json(os.path.join(context.out_dir, "run.json"), run_record(

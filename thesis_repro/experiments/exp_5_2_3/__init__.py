@@ -19,7 +19,6 @@ Output under `out_dir` (plain data; the figures are drawn from it by `plot`):
 """
 import dataclasses
 import os
-import time
 
 import numpy as np
 
@@ -198,10 +197,8 @@ def run(context):
             for s in seeding.seeds_of(context.config.seed_count, context.seed) for kind in KINDS]
     context.log("experiment 5.2.3: %d models (%d seeds x %s), %d worker(s)" % (
         len(jobs), context.config.seed_count, KINDS, context.workers))
-    started = time.time()
     done = units.run_units(context, jobs)
     jobs, results = done.jobs, done.results
-    seconds = time.time() - started
     write_json(os.path.join(context.out_dir, "curves.json"),
                {job.name: results[job.name]["curves"] for job in jobs})
     metrics = {job.name: results[job.name]["metrics"] for job in jobs}
@@ -213,7 +210,6 @@ def run(context):
     units.finish(context, metrics, plot,
                  seeds=seeding.seeds_of(context.config.seed_count, context.seed),
                  samples={job.name: results[job.name]["samples"] for job in jobs},
-                 wall_minutes_this_run=seconds / 60.0,  # small when finished units resumed
                  training_minutes_summed_over_models=sum(
                      results[job.name]["metrics"]["seconds_per_epoch"] * epochs
                      for job in jobs) / 60.0)

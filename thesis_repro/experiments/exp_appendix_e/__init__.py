@@ -220,14 +220,12 @@ def run(context):
             for v in context.config.variants]
     context.log("experiment E: %d models (loss variants %s), %d worker(s)" % (
         len(jobs), ", ".join(j.variant for j in jobs), context.workers))
-    started = time.time()
     results = units.run_units(context, jobs).results
     write_json(os.path.join(context.out_dir, "curves.json"),
                {name: result["curves"] for name, result in results.items()})
     metrics = {name: result["metrics"] for name, result in results.items()}
     units.finish(context, metrics, plot,
                  samples={name: result["samples"] for name, result in results.items()},
-                 wall_minutes_this_run=(time.time() - started) / 60.0,
                  training_minutes_summed_over_models=sum(
                      m["seconds_per_epoch"] * context.config.latent.epochs
                      for m in metrics.values()) / 60.0)
