@@ -162,7 +162,7 @@ NOT_NUMBERS = [re.compile(p) for p in (
     r"\]\([^)]*\)",  # link targets
     r"\b\d+\.\d+\.\d+\b",  # experiment ids: 5.2.1
     r"\b[0-9a-f]{7,40}\b")]  # git revisions
-DECIMAL = re.compile(r"(?<![\w.])-?(?:\d+\.\d+(?:e[-+]?\d+)?|\d+e[-+]?\d+)(?![\w.]*\d)")
+DECIMAL = re.compile(r"(?<![\w.])-?(?:\d+\.\d+(?:e[-+]?\d+)?|\d+e[-+]?\d+)(?![\w.]*\d|[A-Za-z])")
 
 
 def decimals(text):
@@ -186,7 +186,7 @@ def printed_as(text, value):
 
 def test_decimals_and_their_printed_precision():
     assert decimals("Sec 6.2, Fig 6.9 and F.5, see Figure 6.11b, Eq 5.2: 0.0129 [0.0100, "
-                    "0.0158] (`-0.5`), 5.2.1 at dd6657a; 5e-11 to 7e-4, 0.57-1.00") == [
+                    "0.0158] (`-0.5`), 5.2.1 at dd6657a, claim 6.2b; 5e-11 to 7e-4, 0.57-1.00") == [
         "0.0129", "0.0100", "0.0158", "5e-11", "7e-4", "0.57", "1.00"]
     assert printed_as("0.00345", 0.0034459) and not printed_as("0.0035", 0.0034459)
     assert printed_as("3.50e-6", 3.4996e-6) and not printed_as("4e-6", 3.4996e-6)
