@@ -297,9 +297,12 @@ def sweep(args):
         log("seed %d (%d of %d): %s" % (seed, count, len(args.seeds), ", ".join(
             c.experiment_id for _, c in contexts) + " to run" if contexts else "finished before"))
         execute(seed_args, contexts)
+        # With --overwrite the later seeds' folders still hold the runs being replaced
+        # (perhaps planned under another episode end): summarise the seeds rerun so far.
+        summarised = args.seeds[:count] if args.overwrite else args.seeds
         for i in ids:
             module = load(i)
-            seeds.write_summary(root, seeds.summary(module, root, args.seeds, args.quick,
+            seeds.write_summary(root, seeds.summary(module, root, summarised, args.quick,
                                                     run_config(module, args)))
         log("seeds: %d of %d done, summaries in %s: %s" % (
             count, len(args.seeds), os.path.join(root, seeds.FOLDER),

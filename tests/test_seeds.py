@@ -179,3 +179,17 @@ def test_the_ablation_summary_reads_the_models_and_the_unseen_mazes_of_each_seed
     success = summary["generalisation"]["3x3_2_rooms"]["gnn"]["success_rate"]
     assert success["mean"] == pytest.approx(0.5) and (success["min"], success["max"]) == (
         0.25, 0.75)
+
+
+@pytest.mark.parametrize("overwrite, summarised", [(True, [[1], [1, 2]]),
+                                                   (False, [[1, 2], [1, 2]])])
+def test_an_overwriting_sweep_summarises_only_the_seeds_it_has_rerun(
+        tmp_path, monkeypatch, overwrite, summarised):
+    calls = []
+    monkeypatch.setattr(run_experiments, "execute", lambda args, contexts: None)
+    monkeypatch.setattr(seeds, "summary", lambda module, root, chosen, quick, config:
+                        calls.append(list(chosen)))
+    monkeypatch.setattr(seeds, "write_summary", lambda root, summary: None)
+    argv = ["--experiment", "output_init", "--quick", "--seeds", "1-2", "--out", str(tmp_path)]
+    assert run_experiments.main(argv + (["--overwrite"] if overwrite else [])) == 0
+    assert calls == summarised  # the old seed 2 (another reading, say) is not read mid-sweep
