@@ -23,6 +23,7 @@ sys.path.insert(0, ROOT)
 
 from thesis_repro.configs import EPISODE_ENDS  # noqa: E402
 from thesis_repro.experiments.common.json_files import read_json, write_json  # noqa: E402
+from thesis_repro.planning.evaluation import off_target_values  # noqa: E402
 
 FOLDER = "episode_end"
 PLANNERS = ("5.2.2", "5.2.4")
@@ -75,12 +76,6 @@ def sweep_rows(summary):
     return {"fig_5_5": fig_5_5, "unseen": unseen}
 
 
-def largest_value(grid, target):
-    """The largest `max_a Q` over the cells of a value map, the target cell left out."""
-    return max(v for y, row in enumerate(grid) for x, v in enumerate(row)
-               if v is not None and [x, y] != list(target))
-
-
 def fig_5_5_rows(folder):
     """5.2.2 on the Fig 5.5 mazes: `{setting: {agent: numbers}}`."""
     metrics, maps = (read_json(os.path.join(folder, name)) for name in ("metrics.json",
@@ -88,8 +83,7 @@ def fig_5_5_rows(folder):
     return {setting: {agent: dict(
         reaches_target=scores["reaches_target"], optimal_path=scores["optimal_path"],
         value_mae=scores["value_mae"],
-        largest_value=largest_value(maps[setting][agent]["values"],
-                                    maps[setting][agent]["target"]))
+        largest_value=max(off_target_values(maps[setting][agent])))
         for agent, scores in agents.items() if agent in KINDS}
         for setting, agents in metrics.items() if setting != "generalisation"}
 
@@ -119,8 +113,7 @@ def latent_rows(folder):
             every_start_optimal_path_rate=_mean(r["every_start"]["optimal_path_rate"]
                                                 for r in rows),
             value_mae=_mean(r["value_mae"] for r in rows),
-            largest_value=max(largest_value(maps[u]["values"], maps[u]["target"])
-                              for u in units),
+            largest_value=max(max(off_target_values(maps[u])) for u in units),
             return_gap_mean=_mean(r["return_gap"]["mean"] for r in rows),
             return_gap_mean_absolute=_mean(r["return_gap"]["mean_absolute"] for r in rows),
             episodes_shorter_than_cap=_mean(r["episodes_shorter_than_cap"] for r in rows))

@@ -4,6 +4,7 @@ from thesis_repro.claims import sources as src
 from thesis_repro.claims.ledger import Claim, Reading, by_seeds
 from thesis_repro.claims.sec_6_2 import gnn_ahead, unseen_success
 from thesis_repro.claims.stored import Count
+from thesis_repro.planning.evaluation import off_target_values
 
 TITLE = "Generalization to new maze configurations"
 DRIFT = 0.5  # an imagined position more than half a cell outside the grid has left it
@@ -77,20 +78,12 @@ def nn_drifts(stored):
         numbers=drift, count=left)
 
 
-def largest_value(grid, target):
-    """The largest `max_a Q` of a value map (rows are y), the target cell left out."""
-    return max(v for y, row in enumerate(grid) for x, v in enumerate(row)
-               if v is not None and [x, y] != list(target))
-
-
 def gnn_values_at_minus_one(stored):
     maps, metrics = stored.json(src.MAPS_5_2_2), stored.json(src.RUN_5_2_2)
     planned = [s for s in sorted(maps) if metrics[s]["gnn"]["reaches_target"]]
-    largest = {s: largest_value(maps[s]["gnn"]["values"], maps[s]["gnn"]["target"])
-               for s in maps}
+    largest = {s: max(off_target_values(maps[s]["gnn"])) for s in maps}
     old_maps = stored.json(src.REWARD_MAPS_5_2_2)  # under the old episode end, `reward`
-    old = {s: largest_value(old_maps[s]["gnn"]["values"], old_maps[s]["gnn"]["target"])
-           for s in old_maps}
+    old = {s: max(off_target_values(old_maps[s]["gnn"])) for s in old_maps}
     near = Count(sum(abs(largest[s] + 1) <= NEAR for s in planned), len(planned))
     return Reading(
         ours="largest GNN-model max_a Q off the target, seed 1: %s; within %s of -1 on %s "

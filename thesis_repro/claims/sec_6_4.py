@@ -3,7 +3,8 @@ import numpy as np
 
 from thesis_repro.claims import sources as src
 from thesis_repro.claims.ledger import NOT_SUPPORTED, PARTLY, SUPPORTED, Claim, Reading, by_seeds
-from thesis_repro.claims.stored import Count, Stat, seed_stat
+from thesis_repro.claims.stored import Count, Stat, per_seed, seed_stat
+from thesis_repro.models.representation import affine_r2, principal_components
 
 TITLE = "State representation learning"
 CELLS = 25  # Environment 2's 5x5 room
@@ -74,13 +75,9 @@ def hinge_near_margin(stored):
 
 def converges_by_25(stored):
     curves = stored.json(src.CURVES_5_2_3)
-    gap = {unit.split("/")[0][5:]: curves[unit]["total"][EPOCH - 1] / min(curves[unit]["total"])
-           - 1 for unit in curves if unit.endswith("/gnn")}
-    at_25 = seed_stat({unit.split("/")[0][5:]: curves[unit]["total"][EPOCH - 1]
-                           for unit in curves if unit.endswith("/gnn")})
-    lowest = seed_stat({unit.split("/")[0][5:]: min(curves[unit]["total"])
-                            for unit in curves if unit.endswith("/gnn")})
-    stat = seed_stat(gap)
+    at_25 = seed_stat(per_seed(curves, "gnn", lambda c: c["total"][EPOCH - 1]))
+    lowest = seed_stat(per_seed(curves, "gnn", lambda c: min(c["total"])))
+    stat = seed_stat({s: at_25.per_seed[s] / lowest.per_seed[s] - 1 for s in at_25.per_seed})
     count = stat.count(lambda v: v <= NO_GAIN)
     return Reading(ours="GNN total loss at epoch 25 above its lowest by %s (share; seed 1: %s "
                         "against %s); within 10%% in %s" % (
@@ -96,8 +93,8 @@ def dense_reward(stored):
     spread = seed_stat({s: float(np.var(stored.npz(
         "5.2.3/latents/seed_%s_gnn.npz" % s)["rewards"])) for s in loss.per_seed})
     held_out = stored.units(src.RUN_5_2_3, "gnn", "held_out_reward_mse")
-    drawn = seed_stat({u.split("/")[0][5:]: m["reward_model"]["mse"] for u, m in stored.value(
-        src.OUTPUT_INIT_LATENT, "drawn/planning").items() if u.endswith("/gnn")})
+    drawn = seed_stat(per_seed(stored.value(src.OUTPUT_INIT_LATENT, "drawn/planning"), "gnn",
+                               lambda m: m["reward_model"]["mse"]))
     return Reading(ours="reward MSE over every (cell, action): GNN %s, NN %s; below 0.01 in "
                         "GNN %s, NN %s; the GNN's training reward loss %s against the variance "
                         "of the buffer's rewards %s (held-out MSE %s); with drawn output "
@@ -141,8 +138,7 @@ def extracted_alone(values):
 
 def separate_objects(kind, wanted):
     def evidence(stored):
-        seeds = sorted(u.split("/")[0][5:] for u in stored.json(src.RUN_5_2_3)
-                       if u.endswith("/" + kind))
+        seeds = sorted(per_seed(stored.json(src.RUN_5_2_3), kind, lambda unit: None))
         values = {s: mask_values(**_masks(stored, s, kind)) for s in seeds}
         alone = {s: extracted_alone(v) for s, v in values.items()}
         count = Count(sum(a == wanted for a in alone.values()), len(alone))
@@ -167,28 +163,20 @@ def _masks(stored, seed, kind):
 def pca_grid(stored):
     """Fig 6.22: per NN seed, the two principal components' share of the variance and the
     R^2 of the best affine map from them to the agent's cell."""
-    seeds = sorted(u.split("/")[0][5:] for u in stored.json(src.RUN_5_2_3) if u.endswith("/nn"))
+    seeds = sorted(per_seed(stored.json(src.RUN_5_2_3), "nn", lambda unit: None))
     shares, fits = {}, {}
     for seed in seeds:
         arrays = stored.npz("5.2.3/latents/seed_%s_nn.npz" % seed)
-        vectors = arrays["latents"].reshape(len(arrays["latents"]), -1).astype(np.float64)
-        centred = vectors - vectors.mean(axis=0)
-        _, singular, axes_t = np.linalg.svd(centred, full_matrices=False)
-        shares[seed] = float(np.sum(singular[:2] ** 2) / np.sum(singular ** 2))
-        fits[seed] = affine_r2(centred @ axes_t[:2].T, arrays["cells"].astype(np.float64))
+        components, explained = principal_components(
+            arrays["latents"].reshape(len(arrays["latents"]), -1), 2)
+        shares[seed] = float(np.sum(explained))
+        fits[seed] = affine_r2(components, arrays["cells"])
     share, fit = seed_stat(shares), seed_stat(fits)
     count = src.pairwise(share, fit, lambda a, b: a >= 0.9 and b >= FIT)
     return Reading(ours="NN: first two principal components hold %s of the variance; affine "
                         "R^2 from them to the agent's cell %s; both high in %s" % (
                             share.text(2), fit.text(2), count.text()),
                    numbers=src.numbers(share=share, r2=fit), count=count)
-
-
-def affine_r2(inputs, targets):
-    """R^2 of the least-squares affine map from `inputs` to `targets` (all columns)."""
-    design = np.hstack([inputs, np.ones((len(inputs), 1))])
-    fitted = design @ np.linalg.lstsq(design, targets, rcond=None)[0]
-    return float(1 - np.sum((targets - fitted) ** 2) / np.sum((targets - targets.mean(0)) ** 2))
 
 
 CLAIMS = [

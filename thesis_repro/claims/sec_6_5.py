@@ -2,7 +2,8 @@
 from thesis_repro.claims import sources as src
 from thesis_repro.claims.ledger import NOT_SUPPORTED, SUPPORTED, Claim, Reading, by_seeds
 from thesis_repro.claims.sec_6_4 import grid_points
-from thesis_repro.claims.stored import seed_stat
+from thesis_repro.claims.stored import per_seed, seed_stat
+from thesis_repro.planning.evaluation import off_target_values
 
 TITLE = "Planning in latent space"
 ONE_SIGN = 0.9  # |mean signed gap| at least this share of the mean |gap|: an offset
@@ -40,8 +41,8 @@ def offset(stored):
     constant = stored.units(src.RUN_5_2_4, "gnn", "reward_model/predicted_max")
     spread = stored.units(src.RUN_5_2_4, "gnn", lambda u: u["reward_model"]["predicted_max"]
                           - u["reward_model"]["predicted_min"])
-    best = seed_stat({u.split("/")[0][5:]: max(h["returns"]) for u, h in stored.json(
-        src.HISTORIES_5_2_4).items() if u.endswith("/gnn")})
+    best = seed_stat(per_seed(stored.json(src.HISTORIES_5_2_4), "gnn",
+                              lambda h: max(h["returns"])))
     optimal = stored.json(src.RUN_5_2_4)["seed_1/gnn"]["optimal_return"]  # Eq 5.2 from (0, 0)
     old = stored.over_seeds(src.REWARD_5_2_4, "gnn/return_gap_mean_absolute",
                             "return_gap/mean_absolute")
@@ -63,9 +64,8 @@ def offset(stored):
 
 
 def spikes_above_one(stored):
-    histories = stored.json("5.2.4/histories.json")
-    highest = seed_stat({u.split("/")[0][5:]: max(h["returns"]) for u, h in histories.items()
-                             if u.endswith("/nn")})
+    highest = seed_stat(per_seed(stored.json(src.HISTORIES_5_2_4), "nn",
+                                 lambda h: max(h["returns"])))
     count = highest.count(lambda v: v > 1.0)
     return Reading(ours="highest predicted return of an NN-model episode %s (the best true "
                         "return from (0, 0) is -1.8); above 1 in %s" % (
@@ -96,8 +96,7 @@ def relative_values_kept(stored):
     error = stored.over_seeds(src.RUN_5_2_4, "gnn/value_mae")
     old = stored.over_seeds(src.REWARD_5_2_4, "gnn/value_mae")
     maps = stored.json(src.MAPS_5_2_4)["seed_1/gnn"]
-    values = [v for y, row in enumerate(maps["values"]) for x, v in enumerate(row)
-              if v is not None and [x, y] != list(maps["target"])]  # the goal's own left out
+    values = off_target_values(maps)  # the goal's own value left out
     v_star = [v for row in maps["v_star"] for v in row if v is not None]
     count = src.pairwise(greedy, error, lambda share, e: share == 1.0 and e >= DECENT)
     return Reading(ours="GNN: greedy action optimal on every cell %s, while mean |max_a Q - V*| "

@@ -65,6 +65,13 @@ def _g(value, digits):
     return "%.*g" % (digits, value)
 
 
+def per_seed(units, kind, read):
+    """`{seed: read(value)}` over the entries `seed_<s>/<kind>` of `units` (the units of a
+    5.2.3 or 5.2.4 metrics, curves or histories file)."""
+    return {unit.split("/")[0][len("seed_"):]: read(value) for unit, value in units.items()
+            if unit.endswith("/" + kind)}
+
+
 def seed_stat(values):
     """A `Stat` of per-seed values that no summary holds (no interval)."""
     values = {str(seed): float(v) for seed, v in values.items()}
@@ -108,14 +115,13 @@ class Stored:
         data = self.json(name)
         stored = lookup(data["over_seeds"], key, name + " over_seeds")
         if "per_seed" in data:  # a sweep's summary
-            per_seed = {s: lookup(m, key, "%s per_seed/%s" % (name, s))
-                        for s, m in data["per_seed"].items()}
+            values = {s: lookup(m, key, "%s per_seed/%s" % (name, s))
+                      for s, m in data["per_seed"].items()}
         else:  # 5.2.3 and 5.2.4: units `seed_<s>/<kind>` beside `over_seeds/<kind>/...`
             kind, rest = key.split("/", 1)
-            per_seed = {u.split("/")[0][len("seed_"):]: lookup(m, unit_key or rest,
-                                                               name + " " + u)
-                        for u, m in data.items() if u.endswith("/" + kind)}
-        return Stat(per_seed={s: float(v) for s, v in per_seed.items()}, mean=stored["mean"],
+            values = per_seed({u: m for u, m in data.items() if u != "over_seeds"}, kind,
+                              lambda m: lookup(m, unit_key or rest, name + " " + kind))
+        return Stat(per_seed={s: float(v) for s, v in values.items()}, mean=stored["mean"],
                     interval=tuple(stored["ci95"]))
 
     def summarised(self, name, key):
@@ -130,8 +136,7 @@ class Stored:
         numbers its `over_seeds` does not summarise."""
         data = self.json(name)
         read = key if callable(key) else lambda unit: lookup(unit, key, name + " " + kind)
-        return seed_stat({u.split("/")[0][len("seed_"):]: read(m)
-                          for u, m in data.items() if u.endswith("/" + kind)})
+        return seed_stat(per_seed(data, kind, read))
 
 
 def lookup(data, key, where):

@@ -21,6 +21,15 @@ def affine_r2(values, targets):
     return float(1.0 - residual / total)
 
 
+def principal_components(vectors, count):
+    """The first `count` principal components of `vectors` `[N, F]` (centred, by SVD) and
+    the share of the variance each explains: `([N, count], [count])`."""
+    vectors = np.asarray(vectors, np.float64)
+    centred = vectors - vectors.mean(axis=0)
+    _, singular, axes_t = np.linalg.svd(centred, full_matrices=False)
+    return centred @ axes_t[:count].T, singular[:count] ** 2 / np.sum(singular ** 2)
+
+
 def explained_by_groups(values, groups):
     """The share of the variance of `values [N, D]` that the group means explain (eta^2):
     1 when `values` depends on the group alone (e.g. a slot on its object's cell)."""

@@ -29,6 +29,12 @@ def map_record(maze, values, v_star, real_path, imagined_path):
             "target": list(maze.target)}
 
 
+def off_target_values(record):
+    """The values `max_a Q` of a stored `map_record` on its free cells, the target's left out."""
+    return [v for y, row in enumerate(record["values"]) for x, v in enumerate(row)
+            if v is not None and [x, y] != list(record["target"])]
+
+
 @dataclasses.dataclass(frozen=True)
 class Path:
     """A greedy path: the positions visited and whether the world said the episode ended."""

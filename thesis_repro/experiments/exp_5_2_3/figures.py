@@ -15,6 +15,7 @@ import numpy as np
 from thesis_repro import plots
 from thesis_repro.experiments.common.json_files import read_json
 from thesis_repro.experiments.common.output_folders import draw_figures
+from thesis_repro.models import representation
 
 plt = plots.plt
 KIND_LABELS = {"gnn": "GNN", "nn": "object-oriented NN"}
@@ -171,11 +172,8 @@ def draw_masks(out_dir, kind, path):
 def draw_pca(out_dir, path, kind="nn"):
     """Fig 6.22: the two principal components of the whole K x D state vector."""
     seed, data = _stored(out_dir, kind)
-    vectors = data["latents"].reshape(len(data["latents"]), -1).astype(np.float64)
-    centred = vectors - vectors.mean(axis=0)
-    _, singular, axes_t = np.linalg.svd(centred, full_matrices=False)
-    components = centred @ axes_t[:2].T
-    explained = singular[:2] ** 2 / np.sum(singular ** 2)
+    vectors = data["latents"].reshape(len(data["latents"]), -1)
+    components, explained = representation.principal_components(vectors, 2)
     fig, ax = plt.subplots(figsize=(6.5, 5))
     points = ax.scatter(components[:, 0], components[:, 1], c=data["rewards"], cmap="viridis",
                         s=18, alpha=0.7)
