@@ -11,7 +11,7 @@ that test it read from the stored results by code, and its verdict by a stated r
 folder (`exp_claims`); the tests regenerate it from the committed results.
 """
 from thesis_repro.claims import (app_e, ch_7, ledger, sec_6_1, sec_6_2, sec_6_3, sec_6_4,
-                                 sec_6_5)
+                                 sec_6_5, stored)
 
 MODULES = (sec_6_1, sec_6_2, sec_6_3, sec_6_4, sec_6_5, ch_7, app_e)
 CLAIMS = [claim for module in MODULES for claim in module.CLAIMS]
@@ -25,5 +25,6 @@ SECTIONS = [("6.1", sec_6_1.TITLE), ("6.2", sec_6_2.TITLE), ("6.3", sec_6_3.TITL
 
 
 def rows(root):
-    """Every claim's `ledger.Row` on the results folder `root`."""
-    return [ledger.evaluate(claim, root) for claim in CLAIMS]
+    """Every claim's `ledger.Row` on the results folder `root`, each file read once."""
+    shared = stored.Files(root)
+    return [ledger.evaluate(claim, root, shared) for claim in CLAIMS]

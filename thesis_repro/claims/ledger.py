@@ -64,9 +64,10 @@ def untestable(reading):
     return NOT_TESTABLE
 
 
-def evaluate(claim, root):
-    """The claim's `Row` on the results folder `root`."""
-    stored = Stored(root)
+def evaluate(claim, root, shared=None):
+    """The claim's `Row` on the results folder `root` (its files read through `shared`, a
+    `stored.Files` of `root`, when claims are evaluated together)."""
+    stored = Stored(root, shared)
     try:
         reading = claim.evidence(stored)
     except MissingEvidence as error:

@@ -78,31 +78,51 @@ def seed_stat(values):
     return Stat(per_seed=values, mean=float(np.mean(list(values.values()))))
 
 
-class Stored:
-    """The results folder `root`, read on demand; `files` lists what was read."""
+class Files:
+    """The files of the results folder `root`, each read once however many claims read it
+    (a stored file is data: no claim changes what it is handed)."""
 
     def __init__(self, root):
         self.root = root
+        self._read = {}
+
+    def get(self, name, read):
+        """`read(path)` of `root/name`, from the first reading on."""
+        if name not in self._read:
+            path = os.path.join(self.root, name)
+            if not os.path.exists(path):
+                raise MissingEvidence("%s is missing" % name)
+            self._read[name] = read(path)
+        return self._read[name]
+
+
+def _arrays(path):
+    with np.load(path) as arrays:
+        return {key: arrays[key] for key in arrays.files}
+
+
+class Stored:
+    """The results folder `root` as one claim reads it; `files` lists what was read.
+    Claims evaluated together share one `Files`."""
+
+    def __init__(self, root, shared=None):
+        self.root = root
+        self.shared = shared or Files(root)
         self.files = []
+
+    def _get(self, name, read):
+        data = self.shared.get(name, read)
+        if name not in self.files:
+            self.files.append(name)
+        return data
 
     def json(self, name):
         """The JSON data of `root/name` (e.g. `5.2.1/metrics.json`)."""
-        path = os.path.join(self.root, name)
-        if not os.path.exists(path):
-            raise MissingEvidence("%s is missing" % name)
-        if name not in self.files:
-            self.files.append(name)
-        return read_json(path)
+        return self._get(name, read_json)
 
     def npz(self, name):
         """The arrays of `root/name` (5.2.3's latents)."""
-        path = os.path.join(self.root, name)
-        if not os.path.exists(path):
-            raise MissingEvidence("%s is missing" % name)
-        if name not in self.files:
-            self.files.append(name)
-        with np.load(path) as arrays:
-            return {key: arrays[key] for key in arrays.files}
+        return self._get(name, _arrays)
 
     def value(self, name, key):
         """The entry `a/b/c` of file `name`."""
