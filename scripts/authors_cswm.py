@@ -38,6 +38,7 @@ from thesis_repro.experiments.common import output_folders  # noqa: E402
 from thesis_repro.experiments.common.json_files import write_json  # noqa: E402
 from thesis_repro.experiments.common.run_records import run_record  # noqa: E402
 from thesis_repro.experiments.exp_appendix_e import authors  # noqa: E402
+from thesis_repro.models import ranking  # noqa: E402
 from thesis_repro.progress import Progress, clock  # noqa: E402
 
 AUTHORS_REVISION = "e944b24bcaa42d9ee847f30163437a50f0237aa0"  # tkipf/c-swm, Jan 2020
@@ -125,6 +126,7 @@ def main(argv=None):
     del train
     evaluation = E.make_buffer(seed, "eval", config.eval_episodes, config.eval_steps)
     authors.export(evaluation, config.eval_steps, os.path.join(work, "eval.h5"))
+    duplicates = duplicate_targets(evaluation, config)
     del evaluation
 
     latent = config.latent
@@ -140,14 +142,14 @@ def main(argv=None):
          "--save-folder", os.path.join(work, "checkpoints")] + settings, code, log,
         os.path.join(work, "train_output.txt"))}
     checkpoint = os.path.join(work, "checkpoints", "shapes")
-    ranking = {}
+    theirs = {}
     for k in config.ranking_steps:
         seconds["eval_%d" % k] = run_theirs(
             ["eval.py", "--dataset", os.path.join(work, "eval.h5"), "--save-folder",
              checkpoint, "--num-steps", str(k), "--no-cuda"], code, log,
             os.path.join(work, "eval_%d.txt" % k))
         with open(os.path.join(work, "eval_%d.txt" % k)) as handle:
-            ranking[str(k)] = authors.ranking(handle.read())
+            theirs[str(k)] = authors.ranking(handle.read())
     subprocess.run([AUTHORS_PYTHON, os.path.join(ROOT, "scripts", "authors_cswm_encode.py"),
                     code, checkpoint, os.path.join(work, "plotted.npz"),
                     os.path.join(work, "latents.npz")], check=True)
@@ -162,7 +164,8 @@ def main(argv=None):
         "authors_average_loss": curve,  # as logged: summed batch means / samples
         "on_our_scale": [v * samples / batches for v in curve],  # the mean over batches
         "samples": samples, "batches_per_epoch": batches}, {
-        "ranking": ranking, "slots": E.slot_scores(latents, positions),
+        "ranking": theirs, "duplicate_targets": duplicates,
+        "slots": E.slot_scores(latents, positions),
         "best_epoch": int(np.argmin(curve)) + 1}, run_record(
         "E_authors", config, seed, args.quick, authors_repository="tkipf/c-swm",
         authors_revision=revision_of(args.repo), patches=[
@@ -171,6 +174,14 @@ def main(argv=None):
             [AUTHORS_PYTHON, "-m", "pip", "freeze"], capture_output=True, text=True).stdout
         .split(), their_settings=settings, seconds=seconds), log)
     log("results in %s (%s for their training)" % (out, clock(seconds["train"])))
+
+
+def duplicate_targets(evaluation, config):
+    """Per k, the evaluation episodes whose state after k steps another one shares (from the
+    positions alone, `ranking.duplicates`): their eval.py ranks them as E's does."""
+    first = E.episode_starts(evaluation, config.eval_steps)
+    return {str(k): ranking.duplicates(ranking.state_ids(evaluation["positions"][first + k - 1]))
+            for k in config.ranking_steps}
 
 
 def write_results(out, log_text, curves, metrics, record, log):
