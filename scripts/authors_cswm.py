@@ -8,7 +8,10 @@ episodes (10,000 of 10 steps) to the HDF5 layout their code reads
 (`exp_appendix_e.authors`), runs their `train.py` with the thesis's settings (Appendix E's
 config: 100 epochs, `--encoder small`, K 5, D 2, H 512, batch 1024, lr 5e-4) and their
 `eval.py` at 1, 5 and 10 steps, encodes our plotted training samples with their model, and
-stores the per-epoch loss, the ranking and the slots' fit to the grid.
+stores the per-epoch loss, the ranking and the slots' fit to the grid. Their eval.py prints
+only Hits@1 and MRR, so their model's k-step predictions are also written out
+(`authors_cswm_encode.py rollout`) and ranked by E's code, episode by episode, to match
+each miss with the evaluation episodes that share their state after k steps.
 
 Their code runs unmodified but for `PATCHES` (for today's Python and PyTorch), applied to
 a copy at run time, in an environment of its own (`scripts/authors_cswm_env.sh`).
@@ -38,7 +41,6 @@ from thesis_repro.experiments.common import output_folders  # noqa: E402
 from thesis_repro.experiments.common.json_files import write_json  # noqa: E402
 from thesis_repro.experiments.common.run_records import run_record  # noqa: E402
 from thesis_repro.experiments.exp_appendix_e import authors  # noqa: E402
-from thesis_repro.models import ranking  # noqa: E402
 from thesis_repro.progress import Progress, clock  # noqa: E402
 
 AUTHORS_REVISION = "e944b24bcaa42d9ee847f30163437a50f0237aa0"  # tkipf/c-swm, Jan 2020
@@ -126,7 +128,8 @@ def main(argv=None):
     del train
     evaluation = E.make_buffer(seed, "eval", config.eval_episodes, config.eval_steps)
     authors.export(evaluation, config.eval_steps, os.path.join(work, "eval.h5"))
-    duplicates = duplicate_targets(evaluation, config)
+    first = E.episode_starts(evaluation, config.eval_steps)  # positions after k steps, as E's
+    target_positions = {k: evaluation["positions"][first + k - 1] for k in config.ranking_steps}
     del evaluation
 
     latent = config.latent
@@ -150,10 +153,19 @@ def main(argv=None):
             os.path.join(work, "eval_%d.txt" % k))
         with open(os.path.join(work, "eval_%d.txt" % k)) as handle:
             theirs[str(k)] = authors.ranking(handle.read())
-    subprocess.run([AUTHORS_PYTHON, os.path.join(ROOT, "scripts", "authors_cswm_encode.py"),
-                    code, checkpoint, os.path.join(work, "plotted.npz"),
-                    os.path.join(work, "latents.npz")], check=True)
+    model_script = os.path.join(ROOT, "scripts", "authors_cswm_encode.py")
+    subprocess.run([AUTHORS_PYTHON, model_script, "encode", code, checkpoint,
+                    os.path.join(work, "plotted.npz"), os.path.join(work, "latents.npz")],
+                   check=True)
     latents = np.load(os.path.join(work, "latents.npz"))["latents"]
+    log("their model's k-step predictions, ranked by ours (E's `ranked_record`)")
+    subprocess.run([AUTHORS_PYTHON, model_script, "rollout", code, checkpoint,
+                    os.path.join(work, "eval.h5"), ",".join(map(str, config.ranking_steps)),
+                    os.path.join(work, "rollouts.npz")], check=True)
+    with np.load(os.path.join(work, "rollouts.npz")) as rollouts:
+        ranked = {str(k): E.ranked_record(rollouts["predicted_%d" % k],
+                                          rollouts["targets_%d" % k], target_positions[k])
+                  for k in config.ranking_steps}
     with open(os.path.join(checkpoint, "log.txt")) as handle:
         log_text = handle.read()
     curve = authors.training_curve(log_text)
@@ -164,7 +176,8 @@ def main(argv=None):
         "authors_average_loss": curve,  # as logged: summed batch means / samples
         "on_our_scale": [v * samples / batches for v in curve],  # the mean over batches
         "samples": samples, "batches_per_epoch": batches}, {
-        "ranking": theirs, "duplicate_targets": duplicates,
+        "ranking": theirs,  # their eval.py's output
+        "ranked_by_ours": ranked,  # their predictions, each episode's rank (E's metrics)
         "slots": E.slot_scores(latents, positions),
         "best_epoch": int(np.argmin(curve)) + 1}, run_record(
         "E_authors", config, seed, args.quick, authors_repository="tkipf/c-swm",
@@ -174,14 +187,6 @@ def main(argv=None):
             [AUTHORS_PYTHON, "-m", "pip", "freeze"], capture_output=True, text=True).stdout
         .split(), their_settings=settings, seconds=seconds), log)
     log("results in %s (%s for their training)" % (out, clock(seconds["train"])))
-
-
-def duplicate_targets(evaluation, config):
-    """Per k, the evaluation episodes whose state after k steps another one shares (from the
-    positions alone, `ranking.duplicates`): their eval.py ranks them as E's does."""
-    first = E.episode_starts(evaluation, config.eval_steps)
-    return {str(k): ranking.duplicates(ranking.state_ids(evaluation["positions"][first + k - 1]))
-            for k in config.ranking_steps}
 
 
 def write_results(out, log_text, curves, metrics, record, log):

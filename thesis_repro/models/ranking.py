@@ -68,3 +68,9 @@ def duplicates(ids):
     shared = counts[counts > 1]
     return {"episodes": int(shared.sum()), "groups": int(len(shared)),
             "most_misses": int((shared - 1).sum())}
+
+
+def shared(ids):
+    """Booleans `[N]`: whether another row has the same id (`state_ids`)."""
+    _, inverse, counts = np.unique(ids, return_inverse=True, return_counts=True)
+    return counts[inverse.reshape(-1)] > 1

@@ -102,15 +102,26 @@ def k_step_ranking(model, buffer, steps, ks):
     actions = buffer["actions"].reshape(-1, steps)
     out = {}
     for k in ks:
-        predicted = model.rollout(latents, actions[:, :k])
-        targets = model.encode(buffer["next_states"][first + k - 1])
-        states = ranking.state_ids(buffer["positions"][first + k - 1])
-        ranked = ranking.ranks(predicted, targets)
-        out[str(k)] = dict(
-            ranking.summary(ranked), missed_episodes=np.flatnonzero(ranked > 1).tolist(),
-            duplicate_targets=ranking.duplicates(states), hits_at_1_duplicates_as_hits=float(
-                np.mean(ranking.ranks(predicted, targets, same=states) == 1)))
+        out[str(k)] = ranked_record(model.rollout(latents, actions[:, :k]),
+                                    model.encode(buffer["next_states"][first + k - 1]),
+                                    buffer["positions"][first + k - 1])
     return out
+
+
+def ranked_record(predicted, targets, positions):
+    """One k of `k_step_ranking` from the episodes' predicted and target latents and their
+    objects' true positions after k steps: Hits@1, MRR, the missed episodes, the episodes
+    sharing their state with another (and how many of the missed do), and Hits@1 with such
+    duplicates counted as hits."""
+    states = ranking.state_ids(positions)
+    ranked = ranking.ranks(predicted, targets)
+    missed = ranked > 1
+    return dict(
+        ranking.summary(ranked), missed_episodes=np.flatnonzero(missed).tolist(),
+        duplicate_targets=ranking.duplicates(states),
+        missed_sharing_their_state=int(np.sum(missed & ranking.shared(states))),
+        hits_at_1_duplicates_as_hits=float(
+            np.mean(ranking.ranks(predicted, targets, same=states) == 1)))
 
 
 def slot_scores(latents, positions):
