@@ -19,14 +19,17 @@ a copy at run time, in an environment of its own (`scripts/authors_cswm_env.sh`)
     git clone https://github.com/tkipf/c-swm /path/to/c-swm
     git -C /path/to/c-swm checkout e944b24bcaa42d9ee847f30163437a50f0237aa0
     bash scripts/authors_cswm_env.sh
-    .venv/bin/python scripts/authors_cswm.py --repo /path/to/c-swm      # about 70 minutes
+    .venv/bin/python scripts/authors_cswm.py --repo /path/to/c-swm      # about 4 hours
 
-Work files (data, their checkpoint) go to runs/authors_cswm/ (not committed).
+Work files (data, their checkpoint) go to runs/authors_cswm/ (not committed). The run is
+resumable: stopped (SIGTERM, Ctrl-C, a closed session), the same command goes on after the
+last epoch their train.py finished (`PATCHES`), with the data exported before.
 """
 import argparse
 import dataclasses
 import os
 import shutil
+import signal
 import subprocess
 import sys
 import time
@@ -38,8 +41,9 @@ sys.path.insert(0, ROOT)
 
 from thesis_repro.experiments import exp_appendix_e as E  # noqa: E402
 from thesis_repro.experiments.common import output_folders  # noqa: E402
-from thesis_repro.experiments.common.json_files import write_json  # noqa: E402
-from thesis_repro.experiments.common.run_records import run_record  # noqa: E402
+from thesis_repro.experiments.common.json_files import read_json, write_json  # noqa: E402
+from thesis_repro.experiments.common.run_records import (  # noqa: E402
+    git_revision, run_record, to_jsonable)
 from thesis_repro.experiments.exp_appendix_e import authors  # noqa: E402
 from thesis_repro.progress import Progress, clock  # noqa: E402
 
@@ -47,11 +51,67 @@ AUTHORS_REVISION = "e944b24bcaa42d9ee847f30163437a50f0237aa0"  # tkipf/c-swm, Ja
 AUTHORS_PYTHON = os.path.join(ROOT, ".venv-authors", "bin", "python")
 FILES = ("train.py", "eval.py", "modules.py", "utils.py")
 # (file, their text, ours, why): each must match exactly once (DEVIATIONS.md, App E).
+# Their train.py resumes after its last finished epoch (the run takes about four hours on
+# two cores, longer than a sitting): at the end of every epoch it keeps, in resume.pt,
+# everything an uninterrupted run carries into the next one (model, Adam, both random
+# streams, the best loss and model, the log so far), and it starts from there if it exists.
+START = """# Train model.
+print('Starting model training...')
+step = 0
+best_loss = 1e9
+
+for epoch in range(1, args.epochs + 1):
+"""
+RESUMED_START = """# Train model.
+step = 0
+best_loss = 1e9
+first_epoch, seconds_before = 1, 0.0
+sitting_start = datetime.datetime.now()
+resume_file = os.path.join(save_folder, 'resume.pt')
+if os.path.exists(resume_file):
+    resumed = torch.load(resume_file, weights_only=False)
+    model.load_state_dict(resumed['model'])
+    optimizer.load_state_dict(resumed['optimizer'])
+    step, best_loss, best_state = resumed['step'], resumed['best_loss'], resumed['best_model']
+    first_epoch, seconds_before = resumed['epoch'] + 1, resumed['seconds']
+    torch.save(best_state, model_file)
+    with open(log_file, 'w') as kept_log:
+        kept_log.write(resumed['log'])
+    np.random.set_state(resumed['numpy_rng'])
+    torch.set_rng_state(resumed['torch_rng'])
+else:
+    print('Starting model training...')
+
+for epoch in range(first_epoch, args.epochs + 1):
+"""
+EPOCH_END = """    if avg_loss < best_loss:
+        best_loss = avg_loss
+        torch.save(model.state_dict(), model_file)
+"""
+KEPT_EPOCH_END = EPOCH_END + """        best_state = {k: v.clone() for k, v in model.state_dict().items()}
+
+    with open(log_file) as kept_log:
+        log_so_far = kept_log.read()
+    seconds = seconds_before + (datetime.datetime.now() - sitting_start).total_seconds()
+    torch.save({'epoch': epoch, 'model': model.state_dict(),
+                'optimizer': optimizer.state_dict(), 'step': step, 'best_loss': best_loss,
+                'best_model': best_state, 'log': log_so_far, 'seconds': seconds,
+                'numpy_rng': np.random.get_state(), 'torch_rng': torch.get_rng_state()},
+               resume_file + '.tmp')
+    os.replace(resume_file + '.tmp', resume_file)
+    with open(os.path.join(save_folder, 'kept_epoch.txt'), 'w') as kept_epoch:
+        kept_epoch.write('%d %.1f\\n' % (epoch, seconds))
+"""
 PATCHES = (
     ("train.py", "train_loader.__iter__().next()", "next(iter(train_loader))",
      "PyTorch >= 1.13's DataLoader iterators have no .next() (Python 3's next())"),
     ("eval.py", "eval_loader.__iter__().next()", "next(iter(eval_loader))",
      "the same, in eval.py"),
+    ("train.py", "shuffle=True, num_workers=4)", "shuffle=True, num_workers=0)",
+     "on two cores, four loader processes that hand each 60 MB batch over to the trainer "
+     "cost a fifth of an epoch; the batches are the same (the sampler draws in the trainer)"),
+    ("train.py", START, RESUMED_START, "resumable: the run is longer than a sitting"),
+    ("train.py", EPOCH_END, KEPT_EPOCH_END, "resumable: each finished epoch is kept"),
 )
 EVAL_BATCH = 100  # their eval.py's batch; it skips a last partial batch
 
@@ -80,20 +140,70 @@ def revision_of(repo):
         return "unknown (not a git checkout)"
 
 
-def run_theirs(arguments, cwd, log, out_path):
-    """Run their script in their environment, its lines shown as they come and kept."""
+def run_theirs(arguments, cwd, log, out_path, mode="w"):
+    """Run their script in their environment (unbuffered), its lines shown as they come and
+    kept in `out_path` (`mode` "a": after an earlier sitting's)."""
     started = time.time()
-    with open(out_path, "w") as kept:
-        process = subprocess.Popen([AUTHORS_PYTHON, "-W", "ignore"] + arguments, cwd=cwd,
+    with open(out_path, mode) as kept:
+        process = subprocess.Popen([AUTHORS_PYTHON, "-u", "-W", "ignore"] + arguments, cwd=cwd,
                                    stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-        for line in process.stdout:
-            kept.write(line)
-            if line.startswith(("====>", "Hits", "MRR")):
-                log("%s: %s" % (arguments[0], line.rstrip()))
+        try:
+            for line in process.stdout:
+                kept.write(line)
+                if line.startswith(("====>", "Hits", "MRR")):
+                    log("%s: %s" % (arguments[0], line.rstrip()))
+        finally:  # stopped (SIGTERM, Ctrl-C): their script stops too, its last epoch kept
+            if process.poll() is None:
+                process.terminate()
+                process.wait()
         if process.wait():
             raise SystemExit("error: their %s failed (exit %d); its output is in %s"
                              % (arguments[0], process.returncode, out_path))
     return time.time() - started
+
+
+def export_data(work, config, seed, quick, log):
+    """Our Appendix E data in their layout under `work` (training and evaluation buffers,
+    the plotted samples, the positions E's ranking and slots read): kept from an earlier
+    sitting of the same seed, mode and config, else written afresh. Returns its record."""
+    record = {"seed": seed, "quick": quick, "config": to_jsonable(config)}
+    done = os.path.join(work, "export.json")
+    if os.path.isfile(done):
+        kept = read_json(done)
+        if {key: kept[key] for key in record} == record:
+            log("our data exported at revision %s kept in %s" % (kept["git_revision"], work))
+            return kept
+        log("%s holds another seed, mode or config: starting over" % work)
+    shutil.rmtree(work, ignore_errors=True)
+    os.makedirs(work)
+    log("exporting our Appendix E data (seed %d) to their HDF5 layout" % seed)
+    train = E.make_buffer(seed, "train", config.train_episodes, config.train_steps)
+    authors.export(train, config.train_steps, os.path.join(work, "train.h5"))
+    plotted = np.arange(min(config.plotted_samples, len(train["actions"])))  # as E's
+    np.savez(os.path.join(work, "plotted.npz"), images=authors.channels_first(
+        train["next_states"][plotted]))
+    positions, samples = {"plotted": train["positions"][plotted]}, len(train["actions"])
+    del train
+    evaluation = E.make_buffer(seed, "eval", config.eval_episodes, config.eval_steps)
+    authors.export(evaluation, config.eval_steps, os.path.join(work, "eval.h5"))
+    first = E.episode_starts(evaluation, config.eval_steps)  # positions after k steps, as E's
+    positions.update({"after_%d" % k: evaluation["positions"][first + k - 1]
+                      for k in config.ranking_steps})
+    np.savez(os.path.join(work, "positions.npz"), **positions)
+    record.update(samples=samples, git_revision=git_revision())
+    write_json(done, record)  # last: a sitting stopped before this exports again
+    return record
+
+
+def kept_epoch(checkpoint):
+    """The last epoch their patched train.py kept in `checkpoint` and its seconds of
+    training over every sitting: `(epoch, seconds)`, `(0, 0.0)` before the first."""
+    path = os.path.join(checkpoint, "kept_epoch.txt")
+    if not os.path.isfile(path):
+        return 0, 0.0
+    with open(path) as handle:
+        epoch, seconds = handle.read().split()
+    return int(epoch), float(seconds)
 
 
 def main(argv=None):
@@ -114,23 +224,13 @@ def main(argv=None):
     if args.quick:  # their eval.py needs whole batches of 100 episodes
         config = dataclasses.replace(config, eval_episodes=EVAL_BATCH)
     work = os.path.join(ROOT, "runs", "authors_cswm", "quick" if args.quick else "thesis")
-    shutil.rmtree(work, ignore_errors=True)
+    exported = export_data(work, config, seed, args.quick, log)
     code = os.path.join(work, "code")
     patched_copy(args.repo, code)
-
-    log("exporting our Appendix E data (seed %d) to their HDF5 layout" % seed)
-    train = E.make_buffer(seed, "train", config.train_episodes, config.train_steps)
-    authors.export(train, config.train_steps, os.path.join(work, "train.h5"))
-    plotted = np.arange(min(config.plotted_samples, len(train["actions"])))  # as E's
-    np.savez(os.path.join(work, "plotted.npz"), images=authors.channels_first(
-        train["next_states"][plotted]))
-    positions, samples = train["positions"][plotted], len(train["actions"])
-    del train
-    evaluation = E.make_buffer(seed, "eval", config.eval_episodes, config.eval_steps)
-    authors.export(evaluation, config.eval_steps, os.path.join(work, "eval.h5"))
-    first = E.episode_starts(evaluation, config.eval_steps)  # positions after k steps, as E's
-    target_positions = {k: evaluation["positions"][first + k - 1] for k in config.ranking_steps}
-    del evaluation
+    with np.load(os.path.join(work, "positions.npz")) as kept:
+        positions = kept["plotted"]
+        target_positions = {k: kept["after_%d" % k] for k in config.ranking_steps}
+    samples = exported["samples"]
 
     latent = config.latent
     settings = ["--encoder", "small", "--num-objects", str(latent.n_slots),
@@ -139,12 +239,14 @@ def main(argv=None):
                 str(latent.learning_rate), "--epochs", str(latent.epochs),
                 "--hinge", str(latent.margin), "--sigma", str(latent.sigma),
                 "--seed", str(seed), "--no-cuda"]
-    log("their train.py: %s" % " ".join(settings))
-    seconds = {"train": run_theirs(
-        ["train.py", "--dataset", os.path.join(work, "train.h5"), "--name", "shapes",
-         "--save-folder", os.path.join(work, "checkpoints")] + settings, code, log,
-        os.path.join(work, "train_output.txt"))}
     checkpoint = os.path.join(work, "checkpoints", "shapes")
+    resumed = kept_epoch(checkpoint)[0]
+    log("their train.py: %s%s" % (" ".join(settings), ", resumed after epoch %d" % resumed
+                                  if resumed else ""))
+    run_theirs(["train.py", "--dataset", os.path.join(work, "train.h5"), "--name", "shapes",
+                "--save-folder", os.path.join(work, "checkpoints")] + settings, code, log,
+               os.path.join(work, "train_output.txt"), mode="a")
+    seconds = {"train": kept_epoch(checkpoint)[1]}  # over every sitting
     theirs = {}
     for k in config.ranking_steps:
         seconds["eval_%d" % k] = run_theirs(
@@ -203,5 +305,12 @@ def write_results(out, log_text, curves, metrics, record, log):
             handle.write(log_text)
 
 
+def _terminate(signum, frame):
+    del signum, frame
+    raise SystemExit("stopped (SIGTERM); run the same command again to go on from the last "
+                     "epoch their train.py kept")
+
+
 if __name__ == "__main__":
+    signal.signal(signal.SIGTERM, _terminate)
     main()

@@ -1,6 +1,7 @@
 """Appendix E beside the C-SWM authors' code: our data in their HDF5 layout, their logs
 read back (exp_appendix_e.authors; the runner itself needs their repository)."""
 import os
+import subprocess
 
 import h5py
 import numpy as np
@@ -82,3 +83,56 @@ def test_fig_e_5_draws_the_authors_curve_in_panel_a_when_their_run_is_stored(
     assert [ax.get_title()[:3] for ax in axes] == ["(a)", "(b)", "(c)"]
     assert axes[0].lines[0].get_ydata().tolist() == [0.3, 0.2, 0.25]
     assert "not run here" not in drawn[0]._suptitle.get_text()
+
+
+
+def _script(name):
+    import importlib.util
+    path = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))),
+                        "scripts", name + ".py")
+    spec = importlib.util.spec_from_file_location(name, path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+runner = _script("authors_cswm")
+# Their code itself runs only where scripts/authors_cswm_env.sh made its environment and a
+# checkout of tkipf/c-swm is named by AUTHORS_CSWM_REPO (not on CI, which has neither).
+AUTHORS_REPO = os.environ.get("AUTHORS_CSWM_REPO", "")
+
+
+def test_the_patches_each_change_their_code_in_one_place(tmp_path):
+    for file, theirs, ours, why in runner.PATCHES:
+        assert file in runner.FILES and theirs != ours and why
+    assert len({(f, t) for f, t, _, _ in runner.PATCHES}) == len(runner.PATCHES)
+
+
+@pytest.mark.skipif(not (os.path.isfile(os.path.join(AUTHORS_REPO, "train.py"))
+                         and os.path.isfile(runner.AUTHORS_PYTHON)),
+                    reason="their environment or AUTHORS_CSWM_REPO is missing")
+def test_their_training_resumed_after_an_epoch_ends_as_an_uninterrupted_run(tmp_path):
+    code = str(tmp_path / "code")
+    runner.patched_copy(AUTHORS_REPO, code)
+    authors.export(E.make_buffer(3, "train", 12, 5), 5, str(tmp_path / "train.h5"))
+
+    def train(folder, epochs):
+        subprocess.run([runner.AUTHORS_PYTHON, "-W", "ignore", "train.py", "--dataset",
+                        str(tmp_path / "train.h5"), "--name", "s", "--save-folder",
+                        str(tmp_path / folder), "--encoder", "small", "--hidden-dim", "16",
+                        "--batch-size", "16", "--epochs", str(epochs), "--seed", "1",
+                        "--no-cuda"], cwd=code, check=True, capture_output=True)
+        return tmp_path / folder / "s"
+    whole = train("whole", 3)
+    log = train("resumed", 1) / "log.txt"
+    assert runner.kept_epoch(str(log.parent))[0] == 1
+    log.write_text(log.read_text() + "Epoch: 2 [0/60 (0%)]\tLoss: 0.1\n")  # a kill's
+    resumed = train("resumed", 3)  # epochs 2 and 3 of 3, after the kept epoch 1
+    assert (resumed / "log.txt").read_text() == (whole / "log.txt").read_text()
+    assert (whole / "log.txt").read_text().count("====> Epoch") == 3
+    assert runner.kept_epoch(str(resumed))[0] == 3
+    states = [subprocess.run(
+        [runner.AUTHORS_PYTHON, "-c", "import sys, torch; state = torch.load(sys.argv[1]); "
+         "print([float(v.double().sum()) for v in state.values()])", str(run / "model.pt")],
+        check=True, capture_output=True, text=True).stdout for run in (whole, resumed)]
+    assert states[0] == states[1] and len(states[0]) > 20
