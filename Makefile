@@ -10,10 +10,11 @@ test: env
 	.venv/bin/python -m pytest -n 2 --dist loadgroup tests
 
 # Rewrite the regression tests' quick reference in results/quick/ (and only this does):
-# every experiment at quick sizes, then the quick 5.2.1 sweep over seeds 1-2.
+# the quick 5.2.1 sweep over seeds 1-2, then every experiment at quick sizes, ending with
+# the claims ledger of them all (results/quick/claims/, read from this run's sweep too).
 quick-reference: env
-	.venv/bin/python run_experiments.py --experiment all --quick --workers 2 --overwrite --out results/quick
 	.venv/bin/python run_experiments.py --experiment 5.2.1 --quick --seeds 1-2 --overwrite --out results/quick
+	.venv/bin/python run_experiments.py --experiment all --quick --workers 2 --overwrite --out results/quick
 
 env:
 	bash scripts/setup_env.sh

@@ -45,6 +45,7 @@ def test_every_claim_reads_numbers_from_files_that_exist(ledger_run):
         row = recorded[claim.id]
         assert claim.section in sections and claim.quote and claim.rule, claim.id
         if row["verdict"] == ledger.NOT_RUN:  # its missing file is named, and is missing
+            assert row["missing"].endswith(" is missing"), claim.id  # not a null number
             name = row["missing"].split(" is missing")[0]
             assert not os.path.exists(os.path.join(STORED, name)), claim.id
             continue
@@ -123,6 +124,22 @@ def test_a_claim_whose_file_is_missing_is_not_run_and_says_which(tmp_path):
     assert rows["6.4d"].missing == "5.2.3/metrics.json is missing"
     page = ledger.markdown(claims.CLAIMS, ledger.record(rows.values()), claims.SECTIONS)
     assert "(5.2.3/metrics.json is missing)" in page and "| not run |" in page
+
+
+def test_a_number_the_run_could_not_measure_leaves_its_claim_not_run(tmp_path):
+    # A quick run's small test set may hold no transition onto the target: the stored
+    # `R on target` is null, and the claim reading it is not run (not a crash, not a verdict).
+    root = copy_of(tmp_path, SWEEP, RUN)
+
+    def unmeasured(data):
+        data["per_seed"]["2"]["fixed_5x5_2_rooms"]["gnn"]["test_reward_on_target"] = None
+    edit(root, SWEEP, unmeasured)
+    rows = {r.claim.id: r for r in claims.rows(str(root))}
+    assert rows["6.1h"].verdict == ledger.NOT_RUN
+    assert rows["6.1h"].missing == ("seeds/summary_5.2.1.json: fixed_5x5_2_rooms/gnn/"
+                                    "test_reward_on_target is null in seeds 2 (the run had "
+                                    "nothing to measure it on)")
+    assert rows["6.2c"].verdict == ledger.SUPPORTED  # the other numbers are still read
 
 
 def test_the_rerun_comparison_reads_each_kind_of_number_by_its_own_rule(tmp_path):

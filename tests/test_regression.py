@@ -34,7 +34,7 @@ STORED_FILES = {"5.2.1": ("metrics.json", "curves.json"),
                 "seeds": ("summary_5.2.1.json",), "output_init": ("metrics.json",),
                 "output_init_latent": ("metrics.json",), "reward_cause": ("metrics.json",)}
 # The reference moves only by the command that says it does (the Makefile's
-# quick-reference target: every experiment, then the quick sweep).
+# quick-reference target: the quick sweep, then every experiment and their ledger).
 COMMANDS = {"seeds": "make quick-reference"}
 COMMAND = "make quick-reference (for experiment %s)"
 

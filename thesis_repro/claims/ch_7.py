@@ -4,7 +4,7 @@ from thesis_repro.claims import sec_6_1, sec_6_2, sec_6_3, sec_6_4, sec_6_5
 from thesis_repro.claims import sources as src
 from thesis_repro.claims.ledger import (NOT_SUPPORTED, PARTLY, SUPPORTED, Claim, Reading,
                                         by_seeds, untestable)
-from thesis_repro.claims.stored import Count, Stat, lookup
+from thesis_repro.claims.stored import Count, MissingEvidence, Stat, lookup
 
 TITLE = "Answering the research questions"
 PLANS = 0.95  # a model "can be used to learn a policy" on unseen mazes: success of 95%
@@ -56,10 +56,12 @@ def reward_is_the_cause(stored):
     """The swap of `reward_cause`: the GNN transition with the NN reward (`gnn+nn`) against
     the GNN model, on the unseen 5x5 two-room mazes, Fig 4.2's zero output layers."""
     data = stored.json(src.REWARD_CAUSE)
+    seeds = lookup(data, "generalisation/zeros", src.REWARD_CAUSE)
+    if any(PAIR not in rows for rows in seeds.values()):  # a quick run's 3x3 setting only
+        raise MissingEvidence("%s: no %s setting was run" % (src.REWARD_CAUSE, PAIR))
     stats = {agent: Stat(
         per_seed={seed[len("seed_"):]: lookup(rows, "%s/summary/%s/success_rate/mean" % (
-            PAIR, agent), src.REWARD_CAUSE) for seed, rows in
-            lookup(data, "generalisation/zeros", src.REWARD_CAUSE).items()},
+            PAIR, agent), src.REWARD_CAUSE) for seed, rows in seeds.items()},
         **stored.summarised(src.REWARD_CAUSE, "generalisation/zeros/%s/%s/success_rate" % (
             PAIR, agent))) for agent in ("gnn", "gnn+nn")}
     count = src.pairwise(stats["gnn"], stats["gnn+nn"], lambda own, swapped: swapped > own)

@@ -3,7 +3,7 @@ import numpy as np
 
 from thesis_repro.claims import sources as src
 from thesis_repro.claims.ledger import NOT_SUPPORTED, PARTLY, SUPPORTED, Claim, Reading, by_seeds
-from thesis_repro.claims.stored import Count, Stat, per_seed, seed_stat
+from thesis_repro.claims.stored import Count, MissingEvidence, Stat, per_seed, seed_stat
 from thesis_repro.models.representation import affine_r2, principal_components
 
 TITLE = "State representation learning"
@@ -75,6 +75,10 @@ def hinge_near_margin(stored):
 
 def converges_by_25(stored):
     curves = stored.json(src.CURVES_5_2_3)
+    short = per_seed(curves, "gnn", lambda c: len(c["total"]))
+    if min(short.values()) < EPOCH:  # a quick run's few epochs
+        raise MissingEvidence("%s: the GNN's curves end at epoch %d, before epoch %d" % (
+            src.CURVES_5_2_3, min(short.values()), EPOCH))
     at_25 = seed_stat(per_seed(curves, "gnn", lambda c: c["total"][EPOCH - 1]))
     lowest = seed_stat(per_seed(curves, "gnn", lambda c: min(c["total"])))
     stat = seed_stat({s: at_25.per_seed[s] / lowest.per_seed[s] - 1 for s in at_25.per_seed})

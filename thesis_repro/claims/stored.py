@@ -15,8 +15,9 @@ from thesis_repro.experiments.common.json_files import read_json
 
 
 class MissingEvidence(Exception):
-    """A file a claim reads is not in the results folder (not run yet): the claim's row says
-    so and names the file."""
+    """A file a claim reads is not in the results folder (not run yet), or a number over seeds
+    it reads is null there (the run had nothing to measure it on, as a quick run's test set
+    without a transition onto the target): the claim's row says so and names the file."""
 
 
 class EvidenceError(Exception):
@@ -141,6 +142,10 @@ class Stored:
             kind, rest = key.split("/", 1)
             values = per_seed({u: m for u, m in data.items() if u != "over_seeds"}, kind,
                               lambda m: lookup(m, unit_key or rest, name + " " + kind))
+        unmeasured = sorted(s for s, v in values.items() if v is None)
+        if unmeasured or stored["mean"] is None:
+            raise MissingEvidence("%s: %s is null in seeds %s (the run had nothing to measure "
+                                  "it on)" % (name, key, ", ".join(unmeasured) or "(all)"))
         return Stat(per_seed={s: float(v) for s, v in values.items()}, mean=stored["mean"],
                     interval=tuple(stored["ci95"]))
 
