@@ -142,6 +142,25 @@ def test_a_number_the_run_could_not_measure_leaves_its_claim_not_run(tmp_path):
     assert rows["6.2c"].verdict == ledger.SUPPORTED  # the other numbers are still read
 
 
+def test_the_quick_references_ledger_is_regenerated_with_what_quick_sizes_cannot_measure(
+        tmp_path):
+    # `make quick-reference` ends with this ledger: claims whose setting, epoch or case a
+    # quick run lacks are "not run" and say why, the rest are read.
+    quick = os.path.join(STORED, "quick")
+    assert run_experiments.main(["--experiment", "claims", "--quick", "--inputs", quick,
+                                 "--out", str(tmp_path)]) == 0
+    page = (tmp_path / "claims" / "CLAIMS.md").read_text()
+    with open(os.path.join(quick, "claims", "CLAIMS.md")) as handle:
+        assert page == handle.read(), "rewrite the quick reference with make quick-reference"
+    recorded = json.loads((tmp_path / "claims" / "metrics.json").read_text())["claims"]
+    assert recorded["6.4e"]["missing"] == "5.2.3/curves.json: the GNN's curves end at " \
+                                          "epoch 2, before epoch 25"
+    assert recorded["7f"]["missing"] == "reward_cause/metrics.json: no 5x5_2_rooms setting " \
+                                        "was run"
+    assert "is null in seeds" in recorded["6.1h"]["missing"]
+    assert sum(row["verdict"] != ledger.NOT_RUN for row in recorded.values()) >= 30
+
+
 def test_the_rerun_comparison_reads_each_kind_of_number_by_its_own_rule(tmp_path):
     committed = {"s": {"gnn": {"test_set": {"reward": {"mse": 0.02, "target_exact_rate": 0.5},
                                             "transition": {"mse": 1e-9}},
