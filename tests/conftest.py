@@ -1,4 +1,8 @@
+import contextlib
+import dataclasses
+import io
 import os
+import pathlib
 import shutil
 import sys
 
@@ -8,17 +12,32 @@ sys.path.insert(0, os.path.dirname(os.path.dirname(__file__)))  # run_experiment
 import pytest  # noqa: E402
 
 
+# The quick runs that build on no other quick run have a folder and an xdist group of their
+# own, so that either worker can build them; the others build on each other in one folder,
+# group `quick`.
+OWN_GROUP = ("quick_output_init", "quick_output_init_latent", "quick_reward_cause")
+
+
+def quick_group(fixture):
+    """The xdist group of the tests that use the quick run `fixture`."""
+    return fixture if fixture in OWN_GROUP else "quick"
+
+
 @pytest.hookimpl(tryfirst=True)  # before pytest-xdist reads the groups
 def pytest_collection_modifyitems(items):
     """Under pytest-xdist (`make test` runs `-n 2 --dist loadgroup`), the tests that share an
-    expensive fixture run on one worker, so that it is built once: the quick runs (one
-    folder, built on each other) in group `quick`, the users of a module-scoped fixture in
-    a group of that module and fixture. Every other test goes to whichever worker is free."""
+    expensive fixture run on one worker, so that it is built once: the quick runs in their
+    `quick_group`, the users of a module-scoped fixture in a group of that module and
+    fixture. Every other test goes to whichever worker is free."""
     for item in items:
         shared = [d for defs in item._fixtureinfo.name2fixturedefs.values() for d in defs
                   if d.scope in ("session", "module") and d.baseid]
-        if any(d.argname.startswith("quick_") for d in shared):
-            item.add_marker(pytest.mark.xdist_group("quick"))
+        quick = {quick_group(d.argname) for d in shared if d.argname.startswith("quick_")}
+        if len(quick) > 1:
+            raise pytest.UsageError("%s uses quick runs of the xdist groups %s, which are "
+                                    "built on different workers" % (item.nodeid, sorted(quick)))
+        if quick:
+            item.add_marker(pytest.mark.xdist_group(quick.pop()))
         elif shared:
             item.add_marker(pytest.mark.xdist_group("%s::%s" % (item.module.__name__, "+".join(
                 sorted(d.argname for d in shared)))))
@@ -73,33 +92,57 @@ def quick_E(quick_5_2_1):
 
 
 @pytest.fixture(scope="session")
-def quick_output_init(quick_5_2_1):
-    return quick_run(quick_5_2_1.parent, "output_init")  # trains its own models
+def quick_output_init(tmp_path_factory):
+    return quick_run(tmp_path_factory.mktemp("quick"), "output_init")  # its own models
 
 
 @pytest.fixture(scope="session")
-def quick_output_init_latent(quick_5_2_1):
-    return quick_run(quick_5_2_1.parent, "output_init_latent")  # trains its own models
+def quick_output_init_latent(tmp_path_factory):
+    return quick_run(tmp_path_factory.mktemp("quick"), "output_init_latent")  # its own models
 
 
 @pytest.fixture(scope="session")
-def quick_reward_cause(quick_5_2_1):
-    return quick_run(quick_5_2_1.parent, "reward_cause")  # trains its own models
+def quick_reward_cause(tmp_path_factory):
+    return quick_run(tmp_path_factory.mktemp("quick"), "reward_cause")  # its own models
 
 
 SWEEP = ["--experiment", "5.2.1", "--quick", "--seeds", "1-2"]  # stored in results/quick/seeds
 
 
+@dataclasses.dataclass(frozen=True)
+class SweepRun:
+    """The quick sweep as it ran: its `seeds/` folder, what it printed, the seeds it trained."""
+    folder: pathlib.Path
+    printed: str
+    trained: tuple
+
+
 @pytest.fixture(scope="session")
-def quick_seeds(quick_5_2_1):
-    """The quick sweep of 5.2.1 over seeds 1 and 2: its `seeds/` folder. Its seed 1 is the
-    quick 5.2.1 run itself (the same command), put where the sweep finds a finished seed,
-    so that only seed 2 trains."""
+def quick_sweep(quick_5_2_1):
+    """The quick sweep of 5.2.1 over seeds 1 and 2, run as a sweep stopped during seed 2
+    goes on: its seed 1 is the quick 5.2.1 run itself (the same command), put where the
+    sweep finds a finished seed, so that only seed 2 trains (test_seeds checks that it
+    does; tier 1 that the summary equals the uninterrupted sweep of the reference)."""
     import run_experiments
+    from thesis_repro.experiments import exp_5_2_1
     seed_1 = quick_5_2_1.parent / "seeds" / "seed_1" / "5.2.1"
     shutil.copytree(str(quick_5_2_1), str(seed_1))
-    assert run_experiments.main(SWEEP + ["--out", str(quick_5_2_1.parent)]) == 0
-    return quick_5_2_1.parent / "seeds"
+    train, trained, printed = exp_5_2_1.train_setting, [], io.StringIO()
+
+    def counted(job):
+        trained.append(job.seed)
+        return train(job)
+    with pytest.MonkeyPatch.context() as patch, contextlib.redirect_stdout(printed):
+        patch.setattr(exp_5_2_1, "train_setting", counted)
+        assert run_experiments.main(SWEEP + ["--out", str(quick_5_2_1.parent)]) == 0
+    return SweepRun(folder=quick_5_2_1.parent / "seeds", printed=printed.getvalue(),
+                    trained=tuple(trained))
+
+
+@pytest.fixture(scope="session")
+def quick_seeds(quick_sweep):
+    """The quick sweep's `seeds/` folder."""
+    return quick_sweep.folder
 
 
 @pytest.fixture

@@ -17,11 +17,8 @@ import os
 import pytest
 
 from comparison import Bitwise, is_number, mismatches, read_leaves
-from conftest import SWEEP
+from conftest import SWEEP, quick_group
 
-# Its tests ask for the quick runs by name (`request.getfixturevalue`), which the
-# conftest's grouping cannot see: under pytest-xdist they run where the quick runs are.
-pytestmark = pytest.mark.xdist_group("quick")
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 STORED = os.path.join(ROOT, "results", "quick")
@@ -57,8 +54,11 @@ FIXTURES = {"5.2.1": "quick_5_2_1", "5.2.2": "quick_5_2_2", "5.2.3": "quick_5_2_
             "reward_cause": "quick_reward_cause"}
 
 
-@pytest.mark.parametrize("experiment, name", [(e, n) for e, names in STORED_FILES.items()
-                                              for n in names])
+# Its tests ask for the quick runs by name (`request.getfixturevalue`), which the
+# conftest's grouping cannot see: under pytest-xdist each runs where its quick run is.
+@pytest.mark.parametrize("experiment, name", [
+    pytest.param(e, n, marks=pytest.mark.xdist_group(quick_group(FIXTURES[e])))
+    for e, names in STORED_FILES.items() for n in names])
 def test_a_fresh_quick_run_matches_the_stored_numbers(request, experiment, name):
     fresh = request.getfixturevalue(FIXTURES[experiment])
     compare(str(fresh / name), os.path.join(STORED, experiment, name), experiment)

@@ -13,7 +13,7 @@ import gym
 import pytest
 
 import run_experiments
-from conftest import refused
+from conftest import quick_group, refused
 from thesis_repro.experiments.common import output_folders
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
@@ -230,14 +230,17 @@ def test_a_full_disk_while_the_figures_are_drawn_is_one_line(capsys, tmp_path, m
 
 # ---------------------------------------------------------------------------- stored numbers
 
-@pytest.mark.xdist_group("quick")  # asks for the quick runs by name (getfixturevalue)
-@pytest.mark.parametrize("experiment, name, key", [
-    ("output_init", "metrics.json", "models/random_3x3_no_rooms/gnn/test_set/transition/mse"),
-    ("E", "curves.json", "thesis/total/1")])
+NOT_FINITE = {"E": "quick_E", "output_init": "quick_output_init"}
+
+
+@pytest.mark.parametrize("experiment, name, key", [  # runs where its quick run is (xdist)
+    pytest.param(e, n, k, marks=pytest.mark.xdist_group(quick_group(NOT_FINITE[e])))
+    for e, n, k in (
+        ("output_init", "metrics.json", "models/random_3x3_no_rooms/gnn/test_set/transition/mse"),
+        ("E", "curves.json", "thesis/total/1"))])
 def test_a_stored_number_that_is_not_finite_is_refused_naming_file_and_key(
         capsys, copy_results, request, experiment, name, key):
-    results = copy_results(request.getfixturevalue(
-        {"E": "quick_E", "output_init": "quick_output_init"}[experiment]))
+    results = copy_results(request.getfixturevalue(NOT_FINITE[experiment]))
     data = json.loads((results / name).read_text())
     node = data
     for part in key.split("/")[:-1]:

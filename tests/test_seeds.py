@@ -2,14 +2,15 @@
 summary over seeds."""
 import json
 import os
-import shutil
 
 import pytest
 
 import run_experiments
-from conftest import SWEEP
 from thesis_repro.experiments import common, exp_5_2_1, exp_5_2_2, exp_output_init, seeds
 from thesis_repro.experiments.common.json_files import to_jsonable, write_json
+
+QUICK = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "results",
+                     "quick")
 
 
 def _json(path):
@@ -127,38 +128,27 @@ def test_a_summary_refuses_seeds_planned_under_different_episode_ends(tmp_path):
                        exp_output_init.with_episode_end(ablation, "state"))
 
 
-def test_an_interrupted_sweep_goes_on_at_its_first_unfinished_seed(
-        capsys, tmp_path, monkeypatch, quick_seeds):
-    shutil.copytree(str(quick_seeds), str(tmp_path / seeds.FOLDER))
-    shutil.rmtree(str(tmp_path / seeds.FOLDER / "seed_2"))  # as if stopped during seed 2
-    os.remove(str(tmp_path / seeds.FOLDER / "summary_5.2.1.json"))
-    train, trained = exp_5_2_1.train_setting, []
-
-    def counted(job):
-        trained.append(job.seed)
-        return train(job)
-    monkeypatch.setattr(exp_5_2_1, "train_setting", counted)
-    capsys.readouterr()
-    assert run_experiments.main(SWEEP + ["--out", str(tmp_path)]) == 0
-    assert "seed 1 (1 of 2): finished before" in capsys.readouterr().out
-    assert set(trained) == {2} and len(trained) == len(exp_5_2_1.unit_names(
-        exp_5_2_1.quick_config(), 2))
-    resumed = _json(tmp_path / seeds.FOLDER / "summary_5.2.1.json")
-    whole = _json(quick_seeds / "summary_5.2.1.json")
-    assert resumed["seeds_finished"] == [1, 2]
-    assert resumed["over_seeds"] == whole["over_seeds"]
+def test_an_interrupted_sweep_goes_on_at_its_first_unfinished_seed(quick_sweep):
+    # The quick sweep (conftest) found seed 1 finished and seed 2 not, as after a stop
+    # during seed 2; that its summary equals the uninterrupted sweep's is tier 1's check.
+    assert "seed 1 (1 of 2): finished before" in quick_sweep.printed
+    assert set(quick_sweep.trained) == {2} and len(quick_sweep.trained) == len(
+        exp_5_2_1.unit_names(exp_5_2_1.quick_config(), 2))
+    summary = _json(quick_sweep.folder / "summary_5.2.1.json")
+    assert summary["seeds_finished"] == [1, 2] and sorted(summary["per_seed"]) == ["1", "2"]
 
 
-def test_the_ablation_changes_the_models_and_nothing_else(quick_output_init, quick_5_2_1,
-                                                          quick_5_2_2):
+def test_the_ablation_changes_the_models_and_nothing_else(quick_output_init):
+    # Against the quick reference's 5.2.1 and 5.2.2 (tier 1: what fresh quick runs give),
+    # so that the ablation's quick run needs no other.
     ablation = _json(quick_output_init / "metrics.json")
-    baseline = _json(quick_5_2_2 / "metrics.json")["generalisation"]
+    baseline = _json(os.path.join(QUICK, "5.2.2", "metrics.json"))["generalisation"]
     assert sorted(ablation["generalisation"]) == sorted(baseline)
     for pair, table in baseline.items():  # the same unseen mazes, the same true-maze DQNs
         ours = ablation["generalisation"][pair]["mazes"]
         assert [m["layout"] for m in ours] == [m["layout"] for m in table["mazes"]]
         assert [m["true"] for m in ours] == [m["true"] for m in table["mazes"]]
-    models = _json(quick_5_2_1 / "metrics.json")
+    models = _json(os.path.join(QUICK, "5.2.1", "metrics.json"))
     for setting, kinds in ablation["models"].items():  # other models: other scores
         for kind, scores in kinds.items():
             assert scores["test_set"] != models[setting][kind]["test_set"]

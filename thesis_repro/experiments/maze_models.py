@@ -72,11 +72,14 @@ class StoredModels:
                                      lr_reward=0.0)
         model = new_model(layout=layout, kind=kind, training=frozen, seed=0)
         try:
-            model.restore(os.path.join(self.folder, "checkpoints", setting, kind))
+            model.restore(self.checkpoint_dir(setting, kind))
         except BaseException:
             model.close()
             raise
         return model
+
+    def checkpoint_dir(self, setting, kind):
+        return os.path.join(self.folder, "checkpoints", setting, kind)
 
     def training_buffer(self, setting):
         return os.path.join(self.folder, "data", setting + "_train.npz")

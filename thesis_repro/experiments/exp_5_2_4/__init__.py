@@ -28,9 +28,9 @@ from thesis_repro.experiments import common, latent_models
 from thesis_repro.experiments.common import units
 from thesis_repro.experiments.common.json_files import write_json
 from thesis_repro.experiments.exp_5_2_4 import figures
-from thesis_repro.experiments.latent_models import StoredLatentModels, unit_name
+from thesis_repro.experiments.latent_models import StoredLatentModels, checkpoint_dir, unit_name
 from thesis_repro.models import KINDS
-from thesis_repro.models.checkpoints import CheckpointError
+from thesis_repro.models.checkpoints import CheckpointError, check_present
 from thesis_repro.models.evaluation import reward_scores
 from thesis_repro.planning import EncodedWorld, LatentWorld, Replayed, value_iteration
 from thesis_repro.planning.evaluation import every_start, optimal_return, score
@@ -69,11 +69,14 @@ def unit_names(config, seed):
 
 def check_inputs(context):
     """Before any work: every 5.2.3 checkpoint this run will plan in."""
-    for job in units.chosen(context, make_jobs(context)):
-        try:
+    jobs = units.chosen(context, make_jobs(context))
+    try:
+        for job in jobs:  # every file there before any model is built
+            check_present(checkpoint_dir(job.models.folder, job.seed, job.kind))
+        for job in jobs:
             job.models.load(job.seed, job.kind).close()
-        except CheckpointError as error:
-            raise common.InputError(str(error))
+    except CheckpointError as error:
+        raise common.InputError(str(error))
 
 
 @dataclasses.dataclass(frozen=True)
