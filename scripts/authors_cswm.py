@@ -50,7 +50,6 @@ from thesis_repro.progress import Progress, clock  # noqa: E402
 AUTHORS_REVISION = "e944b24bcaa42d9ee847f30163437a50f0237aa0"  # tkipf/c-swm, Jan 2020
 AUTHORS_PYTHON = os.path.join(ROOT, ".venv-authors", "bin", "python")
 FILES = ("train.py", "eval.py", "modules.py", "utils.py")
-# (file, their text, ours, why): each must match exactly once (DEVIATIONS.md, App E).
 # Their train.py resumes after its last finished epoch (the run takes about four hours on
 # two cores, longer than a sitting): at the end of every epoch it keeps, in resume.pt,
 # everything an uninterrupted run carries into the next one (model, Adam, both random
@@ -102,6 +101,7 @@ KEPT_EPOCH_END = EPOCH_END + """        best_state = {k: v.clone() for k, v in m
     with open(os.path.join(save_folder, 'kept_epoch.txt'), 'w') as kept_epoch:
         kept_epoch.write('%d %.1f\\n' % (epoch, seconds))
 """
+# (file, their text, ours, why): each must match exactly once (DEVIATIONS.md, App E).
 PATCHES = (
     ("train.py", "train_loader.__iter__().next()", "next(iter(train_loader))",
      "PyTorch >= 1.13's DataLoader iterators have no .next() (Python 3's next())"),
@@ -285,7 +285,8 @@ def main(argv=None):
         "ranked_by_ours": ranked,  # their predictions, each episode's rank (E's metrics)
         "slots": E.slot_scores(latents, positions),
         "best_epoch": int(np.argmin(curve)) + 1}, run_record(
-        "E_authors", config, seed, args.quick, authors_repository="tkipf/c-swm",
+        "E_authors", config, seed, args.quick, data_exported_at=exported["git_revision"],
+        authors_repository="tkipf/c-swm",
         authors_revision=revision_of(args.repo), patches=[
             {"file": f, "theirs": o, "ours": n, "why": w} for f, o, n, w in PATCHES],
         authors_environment=subprocess.run(
