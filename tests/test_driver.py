@@ -143,21 +143,37 @@ FIGURE_MODULES = {"5.2.1": figures_5_2_1, "5.2.2": figures_5_2_2, "5.2.3": figur
 
 
 @pytest.mark.parametrize("experiment", sorted(FIGURE_MODULES))
-def test_figures_draw_their_data(experiment, quick_5_2_2, quick_5_2_4, quick_E, copy_results,
-                                 monkeypatch):
-    names = FIGURE_MODULES[experiment].FIGURES
-    folder = copy_results(quick_5_2_2.parent / experiment)
+def test_plot_only_redraws_every_figure_byte_for_byte_and_each_draws_its_data(
+        experiment, quick_5_2_2, quick_5_2_4, quick_E, copy_results, monkeypatch):
+    original = quick_5_2_2.parent / experiment
+    folder = copy_results(original)
+    for png in folder.glob("*.png"):
+        png.unlink()
     drawn = _Drawn(monkeypatch)
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
-        FIGURE_MODULES[experiment].draw_all(str(folder))
-    assert [str(w.message) for w in caught] == []  # matplotlib said nothing
+        assert run_experiments.main(["--experiment", experiment, "--plot-only",
+                                     "--out", str(folder.parent)]) == 0
+    assert [str(w.message) for w in caught if _from_matplotlib(w)] == []
+    names = FIGURE_MODULES[experiment].FIGURES
     assert sorted(drawn.figures) == sorted(names)
     for name, artists in drawn.figures.items():
         assert len(artists) == AXES[name], name
         assert all(count > 0 for count in artists), (name, artists)  # no empty panel
         assert _inked_share(folder / (name + ".png")) > 0.03, name  # not a blank canvas
         assert drawn.unlabelled[name] == [], name  # every axis and colour bar named
+    originals = sorted(original.glob("*.png"))
+    assert len(originals) == len(names)
+    for path in originals + [original / "summary.md"]:
+        if path.exists():
+            assert (folder / path.name).read_bytes() == path.read_bytes(), path
+    assert not [p for p in os.listdir(str(folder.parent)) if p.startswith(".")]
+
+
+def _from_matplotlib(warning):
+    """A warning that matplotlib raised (in its code, or about the figures' code)."""
+    return "matplotlib" in warning.filename or "figures" in warning.filename or \
+        "plots.py" in warning.filename
 
 
 def test_the_label_check_finds_an_unnamed_axis_and_colour_bar():
@@ -172,22 +188,6 @@ def test_the_label_check_finds_an_unnamed_axis_and_colour_bar():
     assert _unlabelled(axes[1]) == []
     assert _unlabelled(fig.axes[-1]) == ["colour bar without a label"]
     matplotlib.pyplot.close(fig)
-
-
-def test_plot_only_redraws_every_figure_byte_for_byte(quick_5_2_2, quick_5_2_4, quick_E,
-                                                      copy_results):
-    for experiment in ("5.2.1", "5.2.2", "5.2.3", "5.2.4", "E"):
-        copy = copy_results(quick_5_2_2.parent / experiment)
-        for png in copy.glob("*.png"):
-            png.unlink()
-        assert run_experiments.main(["--experiment", experiment, "--plot-only",
-                                     "--out", str(copy.parent)]) == 0
-        originals = sorted((quick_5_2_2.parent / experiment).glob("*.png"))
-        assert len(originals) >= 3
-        for original in originals + [quick_5_2_2.parent / experiment / "summary.md"]:
-            if original.exists():
-                assert (copy / original.name).read_bytes() == original.read_bytes(), original
-        assert not [p for p in os.listdir(str(copy.parent)) if p.startswith(".")]
 
 
 ACCEPTED = ", ".join(IMPLEMENTED)
