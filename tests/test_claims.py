@@ -137,7 +137,7 @@ def test_a_number_the_run_could_not_measure_leaves_its_claim_not_run(tmp_path):
     rows = {r.claim.id: r for r in claims.rows(str(root))}
     assert rows["6.1h"].verdict == ledger.NOT_RUN
     assert rows["6.1h"].missing == ("seeds/summary_5.2.1.json: fixed_5x5_2_rooms/gnn/"
-                                    "test_reward_on_target is null in seeds 2 (the run had "
+                                    "test_reward_on_target is null in seed 2 (the run had "
                                     "nothing to measure it on)")
     assert rows["6.2c"].verdict == ledger.SUPPORTED  # the other numbers are still read
 
@@ -157,7 +157,7 @@ def test_the_quick_references_ledger_is_regenerated_with_what_quick_sizes_cannot
                                           "epoch 2, before epoch 25"
     assert recorded["7f"]["missing"] == "reward_cause/metrics.json: no 5x5_2_rooms setting " \
                                         "was run"
-    assert "is null in seeds" in recorded["6.1h"]["missing"]
+    assert "is null in seed 2" in recorded["6.1h"]["missing"]
     assert sum(row["verdict"] != ledger.NOT_RUN for row in recorded.values()) >= 30
 
 

@@ -62,6 +62,11 @@ class Stat:
         return "%s [%s, %s]" % tuple(_g(v, digits) for v in (self.mean,) + tuple(self.interval))
 
 
+def _seeds(seeds):
+    """`seed 2`, `seeds 1, 2`, or "" for none."""
+    return ("seed " if len(seeds) == 1 else "seeds ") + ", ".join(seeds) if seeds else ""
+
+
 def _g(value, digits):
     return "%.*g" % (digits, value)
 
@@ -144,8 +149,8 @@ class Stored:
                               lambda m: lookup(m, unit_key or rest, name + " " + kind))
         unmeasured = sorted(s for s, v in values.items() if v is None)
         if unmeasured or stored["mean"] is None:
-            raise MissingEvidence("%s: %s is null in seeds %s (the run had nothing to measure "
-                                  "it on)" % (name, key, ", ".join(unmeasured) or "(all)"))
+            raise MissingEvidence("%s: %s is null in %s (the run had nothing to measure it "
+                                  "on)" % (name, key, _seeds(unmeasured) or "its mean"))
         return Stat(per_seed={s: float(v) for s, v in values.items()}, mean=stored["mean"],
                     interval=tuple(stored["ci95"]))
 
