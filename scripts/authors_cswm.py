@@ -19,7 +19,7 @@ a copy at run time, in an environment of its own (`scripts/authors_cswm_env.sh`)
     git clone https://github.com/tkipf/c-swm /path/to/c-swm
     git -C /path/to/c-swm checkout e944b24bcaa42d9ee847f30163437a50f0237aa0
     bash scripts/authors_cswm_env.sh
-    .venv/bin/python scripts/authors_cswm.py --repo /path/to/c-swm      # about 4 hours
+    .venv/bin/python scripts/authors_cswm.py --repo /path/to/c-swm      # 3-4 hours
 
 Work files (data, their checkpoint) go to runs/authors_cswm/ (not committed). The run is
 resumable: stopped (SIGTERM, Ctrl-C, a closed session), the same command goes on after the
@@ -50,8 +50,8 @@ from thesis_repro.progress import Progress, clock  # noqa: E402
 AUTHORS_REVISION = "e944b24bcaa42d9ee847f30163437a50f0237aa0"  # tkipf/c-swm, Jan 2020
 AUTHORS_PYTHON = os.path.join(ROOT, ".venv-authors", "bin", "python")
 FILES = ("train.py", "eval.py", "modules.py", "utils.py")
-# Their train.py resumes after its last finished epoch (the run takes about four hours on
-# two cores, longer than a sitting): at the end of every epoch it keeps, in resume.pt,
+# Their train.py resumes after its last finished epoch (the run takes hours on two cores,
+# longer than a sitting): at the end of every epoch it keeps, in resume.pt,
 # everything an uninterrupted run carries into the next one (model, Adam, both random
 # streams, the best loss and model, the log so far), and it starts from there if it exists.
 START = """# Train model.
