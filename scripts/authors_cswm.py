@@ -19,7 +19,7 @@ a copy at run time, in an environment of its own (`scripts/authors_cswm_env.sh`)
     git clone https://github.com/tkipf/c-swm /path/to/c-swm
     git -C /path/to/c-swm checkout e944b24bcaa42d9ee847f30163437a50f0237aa0
     bash scripts/authors_cswm_env.sh
-    .venv/bin/python scripts/authors_cswm.py --repo /path/to/c-swm      # 3-4 hours
+    .venv/bin/python scripts/authors_cswm.py --repo /path/to/c-swm      # about 3 hours
 
 Work files (data, their checkpoint) go to runs/authors_cswm/ (not committed). The run is
 resumable: stopped (SIGTERM, Ctrl-C, a closed session), the same command goes on after the
