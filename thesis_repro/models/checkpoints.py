@@ -19,17 +19,20 @@ def _stored_shapes(path):
                               % (path, error.__class__.__name__))
 
 
-def check_present(directory):
-    """Raise `CheckpointError` unless `directory` holds a checkpoint's index (a check that
-    needs no model, made for every checkpoint before any is restored)."""
-    path = os.path.join(directory, CHECKPOINT_NAME)
+def _require_index(path):
     if not os.path.exists(path + ".index"):
         raise CheckpointError("no checkpoint at %s; rerun the experiment that writes it" % path)
 
 
+def check_present(directory):
+    """Raise `CheckpointError` unless `directory` holds a checkpoint's index (a check that
+    needs no model, made for every checkpoint before any is restored)."""
+    _require_index(os.path.join(directory, CHECKPOINT_NAME))
+
+
 def check_fits(path, variables):
     """Raise `CheckpointError` unless `path` holds exactly `variables` (names and shapes)."""
-    check_present(os.path.dirname(path))
+    _require_index(path)
     stored = _stored_shapes(path)
     wanted = {v.op.name: v.shape.as_list() for v in variables}
     missing = sorted(set(wanted) - set(stored))
