@@ -268,9 +268,6 @@ def main(argv=None):
         ranked = {str(k): E.ranked_record(rollouts["predicted_%d" % k],
                                           rollouts["targets_%d" % k], target_positions[k])
                   for k in config.ranking_steps}
-    for k in config.ranking_steps:  # beside E's record: how many of its misses are duplicates
-        ranked[str(k)]["missed_sharing_their_state"] = E.shared_misses(
-            ranked[str(k)]["missed_episodes"], target_positions[k])
     with open(os.path.join(checkpoint, "log.txt")) as handle:
         log_text = handle.read()
     curve = authors.training_curve(log_text)

@@ -142,7 +142,6 @@ def test_duplicate_targets_are_found_from_positions_and_can_be_counted_as_hits()
         {"hits_at_1": 1 / 3.0, "mrr": (1 + 0.5 + 0.25) / 3})
     record = exp_appendix_e.ranked_record(predictions, targets, positions)
     assert record["missed_episodes"] == [0, 3]
-    # episode 0's miss shares its state, episode 3's does not
-    assert exp_appendix_e.shared_misses(record["missed_episodes"], positions) == 1
+    assert record["missed_sharing_their_state"] == 1  # episode 0's miss; not episode 3's
     assert ranking.shared(states).tolist() == [True, False, True, False, False]
     assert record["hits_at_1"] == 0.6 and record["hits_at_1_duplicates_as_hits"] == 0.8

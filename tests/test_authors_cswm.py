@@ -69,16 +69,19 @@ def test_their_eval_output_gives_hits_and_mrr():
 
 def test_fig_e_5_draws_the_authors_curve_in_panel_a_when_their_run_is_stored(
         quick_E, copy_results, monkeypatch):
+    """Through `--plot-only`, whose copy of results/E must still see results/E_authors."""
+    import run_experiments
     from thesis_repro import plots
     from thesis_repro.experiments.common.json_files import write_json
-    from thesis_repro.experiments.exp_appendix_e import figures
     folder = copy_results(quick_E)
     (folder.parent / authors.FOLDER).mkdir()
     write_json(str(folder.parent / authors.FOLDER / "curves.json"),
                {"on_our_scale": [0.3, 0.2, 0.25]})
     drawn = []
-    monkeypatch.setattr(plots, "save", lambda fig, path: drawn.append(fig))
-    figures.draw_curves(str(folder), str(folder / "fig_E_5.png"))
+    monkeypatch.setattr(plots, "save", lambda fig, path: drawn.append(fig)
+                        if os.path.basename(path) == "fig_E_5.png" else None)
+    assert run_experiments.main(["--experiment", "E", "--quick", "--plot-only",
+                                 "--out", str(folder.parent)]) == 0
     axes = drawn[0].axes
     assert [ax.get_title()[:3] for ax in axes] == ["(a)", "(b)", "(c)"]
     assert axes[0].lines[0].get_ydata().tolist() == [0.3, 0.2, 0.25]

@@ -1,5 +1,6 @@
 """Structure, equations, losses, training and determinism of the environment models."""
 import dataclasses
+import functools
 
 import numpy as np
 import pytest
@@ -9,6 +10,7 @@ import reference
 from thesis_repro import configs
 from thesis_repro.envs import LAYOUTS, Maze
 from thesis_repro.envs.experience import every_transition
+from thesis_repro.experiments import common
 from thesis_repro.models.checkpoints import CheckpointError
 from thesis_repro.models.training import EnvironmentModel
 
@@ -230,6 +232,26 @@ def test_bad_checkpoints_are_refused_with_a_clear_message(tmp_path):
     index.write_bytes(b"not a checkpoint index")
     with pytest.raises(CheckpointError, match="cannot read the checkpoint .*damaged"):
         _model("gnn", hidden=16).restore(str(tmp_path / "gnn"))
+
+
+def test_check_models_names_a_missing_checkpoint_before_it_loads_any_model(tmp_path):
+    model = _model("nn", hidden=8)
+    model.save(str(tmp_path / "kept"))
+    loaded = []
+
+    def load(name):
+        loaded.append(name)
+        restored = _model("nn", hidden=8)
+        restored.restore(str(tmp_path / name))
+        return restored
+
+    needed = [common.NeededModel(str(tmp_path / name), functools.partial(load, name))
+              for name in ("kept", "missing")]
+    with pytest.raises(common.InputError, match="no checkpoint at .*missing/model.ckpt"):
+        common.check_models(needed)
+    assert loaded == []  # the missing file was found before any graph was built
+    common.check_models(needed[:1])
+    assert loaded == ["kept"]
 
 
 def _ancestors(op):

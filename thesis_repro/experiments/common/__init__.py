@@ -17,8 +17,9 @@ reports in one line.
 """
 import dataclasses
 import errno
-from typing import Any, Mapping, Optional, Tuple
+from typing import Any, Callable, Mapping, Optional, Sequence, Tuple
 
+from thesis_repro.models.checkpoints import CheckpointError, check_present
 from thesis_repro.progress import Progress
 
 class UsageError(Exception):
@@ -31,6 +32,29 @@ class StoredFileError(UsageError):
 
 class InputError(UsageError):
     pass
+
+
+@dataclasses.dataclass(frozen=True)
+class NeededModel:
+    """A stored model a run will load: its checkpoint folder and how to load it."""
+    checkpoint_dir: str
+    load: Callable[[], Any]  # returns the loaded model, which has `close()`
+
+
+def check_models(needed: Sequence[NeededModel]):
+    """Before any work: raise `InputError` unless every needed model loads.
+
+    Every checkpoint's files are looked for first, so that a missing one is named at once,
+    before the seconds it takes to build each model's graph; then each model is loaded
+    (names, shapes, data) and closed.
+    """
+    try:
+        for model in needed:
+            check_present(model.checkpoint_dir)
+        for model in needed:
+            model.load().close()
+    except CheckpointError as error:
+        raise InputError(str(error))
 
 
 def is_disk_full(error):

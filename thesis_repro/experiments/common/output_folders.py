@@ -246,10 +246,10 @@ def staged_copy(out_dir, log):
     staging = None
     try:
         staging = tempfile.mkdtemp(prefix=".redraw-%s-" % base, dir=parent)
-        copy = os.path.join(staging, base)
-        shutil.copytree(out_dir, copy)
-        yield copy
-        _swap_in(copy, out_dir)
+        os.rmdir(staging)  # the copy itself, beside out_dir as a run's staging folder is,
+        shutil.copytree(out_dir, staging)  # so that figures find the same sibling folders
+        yield staging
+        _swap_in(staging, out_dir)
     except OSError as error:
         if not (is_disk_full(error) or error.errno in (errno.EROFS, errno.EACCES,
                                                        errno.EPERM)):

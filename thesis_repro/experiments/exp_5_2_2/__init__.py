@@ -16,6 +16,7 @@ Output under `out_dir`:
   fig_*.png        the thesis figures
 """
 import dataclasses
+import functools
 import os
 import time
 from typing import Tuple
@@ -33,7 +34,6 @@ from thesis_repro.experiments.common.json_files import write_json
 from thesis_repro.experiments.exp_5_2_2 import figures
 from thesis_repro.experiments.maze_models import REGIMES, StoredModels, setting_name
 from thesis_repro.models import KINDS
-from thesis_repro.models.checkpoints import CheckpointError, check_present
 from thesis_repro.models.swapped import SwappedParts
 from thesis_repro.planning import LearnedWorld, TrueWorld, shortest_path_lengths, value_iteration
 from thesis_repro.planning.evaluation import score
@@ -80,15 +80,12 @@ def _needed_layouts(context):
 def check_inputs(context):
     """Before any work: every 5.2.1 checkpoint and training buffer this run will load."""
     models = stored_models(context)
-    needed = [(setting_name(regime, layout_name), kind) for layout_name in
-              _needed_layouts(context) for regime in REGIMES for kind in KINDS]
-    try:
-        for setting, kind in needed:  # every file there before any model is built
-            check_present(models.checkpoint_dir(setting, kind))
-        for setting, kind in needed:
-            models.load(setting, kind).close()
-    except CheckpointError as error:
-        raise common.InputError(str(error))
+    settings = [setting_name(regime, layout_name)
+                for layout_name in _needed_layouts(context) for regime in REGIMES]
+    common.check_models([
+        common.NeededModel(models.checkpoint_dir(setting, kind),
+                           functools.partial(models.load, setting, kind))
+        for setting in settings for kind in KINDS])
     for layout_name in _needed_layouts(context):
         path = models.training_buffer(setting_name("random", layout_name))
         try:

@@ -16,6 +16,7 @@ Output under `out_dir`:
   fig_6_23.png ... fig_6_26.png  the thesis figures, for the run seed
 """
 import dataclasses
+import functools
 import os
 import time
 
@@ -30,7 +31,6 @@ from thesis_repro.experiments.common.json_files import write_json
 from thesis_repro.experiments.exp_5_2_4 import figures
 from thesis_repro.experiments.latent_models import StoredLatentModels, checkpoint_dir, unit_name
 from thesis_repro.models import KINDS
-from thesis_repro.models.checkpoints import CheckpointError, check_present
 from thesis_repro.models.evaluation import reward_scores
 from thesis_repro.planning import EncodedWorld, LatentWorld, Replayed, value_iteration
 from thesis_repro.planning.evaluation import every_start, optimal_return, score
@@ -69,14 +69,10 @@ def unit_names(config, seed):
 
 def check_inputs(context):
     """Before any work: every 5.2.3 checkpoint this run will plan in."""
-    jobs = units.chosen(context, make_jobs(context))
-    try:
-        for job in jobs:  # every file there before any model is built
-            check_present(checkpoint_dir(job.models.folder, job.seed, job.kind))
-        for job in jobs:
-            job.models.load(job.seed, job.kind).close()
-    except CheckpointError as error:
-        raise common.InputError(str(error))
+    common.check_models([
+        common.NeededModel(checkpoint_dir(job.models.folder, job.seed, job.kind),
+                           functools.partial(job.models.load, job.seed, job.kind))
+        for job in units.chosen(context, make_jobs(context))])
 
 
 @dataclasses.dataclass(frozen=True)

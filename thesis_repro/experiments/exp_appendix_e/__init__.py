@@ -111,19 +111,17 @@ def k_step_ranking(model, buffer, steps, ks):
 def ranked_record(predicted, targets, positions):
     """One k of `k_step_ranking` from the episodes' predicted and target latents and their
     objects' true positions after k steps: Hits@1, MRR, the missed episodes, the episodes
-    sharing their state with another, and Hits@1 with such duplicates counted as hits."""
+    sharing their state with another, how many of the missed ones do, and Hits@1 with such
+    duplicates counted as hits."""
     states = ranking.state_ids(positions)
     ranked = ranking.ranks(predicted, targets)
+    missed = ranked > 1
     return dict(
-        ranking.summary(ranked), missed_episodes=np.flatnonzero(ranked > 1).tolist(),
-        duplicate_targets=ranking.duplicates(states), hits_at_1_duplicates_as_hits=float(
+        ranking.summary(ranked), missed_episodes=np.flatnonzero(missed).tolist(),
+        duplicate_targets=ranking.duplicates(states),
+        missed_sharing_their_state=int(np.sum(ranking.shared(states)[missed])),
+        hits_at_1_duplicates_as_hits=float(
             np.mean(ranking.ranks(predicted, targets, same=states) == 1)))
-
-
-def shared_misses(missed_episodes, positions):
-    """How many of the missed episodes share their state after k steps (`positions`, one
-    row per episode) with another episode."""
-    return int(np.sum(ranking.shared(ranking.state_ids(positions))[missed_episodes]))
 
 
 def slot_scores(latents, positions):
