@@ -41,8 +41,8 @@ def similar_encoding(stored):
     fits = {"ours": [s["object_position_affine_r2"] for s in ours],
             "authors": [s["object_position_affine_r2"] for s in theirs]}
     both = Count(sum(min(f) >= FIT for f in fits.values()), 2)
-    return Reading(ours="affine R^2 from slot to object position: ours (`cswm`) %.3f to %.3f, the "
-                        "authors' code %.3f to %.3f" % (min(fits["ours"]), max(fits["ours"]),
+    return Reading(ours="affine R^2 from slot to object position: ours (`cswm`) %.4f to %.4f, the "
+                        "authors' code %.4f to %.4f" % (min(fits["ours"]), max(fits["ours"]),
                                                         min(fits["authors"]),
                                                         max(fits["authors"])),
                    numbers={"%s %s" % (w, k): v for w, f in fits.items()
