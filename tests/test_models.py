@@ -11,6 +11,7 @@ from thesis_repro import configs
 from thesis_repro.envs import LAYOUTS, Maze
 from thesis_repro.envs.experience import every_transition
 from thesis_repro.experiments import common
+from thesis_repro.experiments.common import needed_models
 from thesis_repro.models.checkpoints import CheckpointError
 from thesis_repro.models.training import EnvironmentModel
 
@@ -245,12 +246,12 @@ def test_check_models_names_a_missing_checkpoint_before_it_loads_any_model(tmp_p
         restored.restore(str(tmp_path / name))
         return restored
 
-    needed = [common.NeededModel(str(tmp_path / name), functools.partial(load, name))
+    needed = [needed_models.NeededModel(str(tmp_path / name), functools.partial(load, name))
               for name in ("kept", "missing")]
     with pytest.raises(common.InputError, match="no checkpoint at .*missing/model.ckpt"):
-        common.check_models(needed)
+        needed_models.check_models(needed)
     assert loaded == []  # the missing file was found before any graph was built
-    common.check_models(needed[:1])
+    needed_models.check_models(needed[:1])
     assert loaded == ["kept"]
 
 

@@ -4,6 +4,7 @@
   run_records.py     run.json: config, seed, packages, revision, machine; the end of a run
   units.py           resumable units: jobs whose results are kept as each one finishes
   output_folders.py  the staging folder that becomes results/<id>/ only when a run finishes
+  needed_models.py   before a run starts: every stored model it will load is there and loads
 
 A run is split into units (a setting, a maze, a seed): named jobs whose results are
 kept as JSON in the staging folder as each one finishes, so that an interrupted run
@@ -17,9 +18,8 @@ reports in one line.
 """
 import dataclasses
 import errno
-from typing import Any, Callable, Mapping, Optional, Sequence, Tuple
+from typing import Any, Mapping, Optional, Tuple
 
-from thesis_repro.models.checkpoints import CheckpointError, check_present
 from thesis_repro.progress import Progress
 
 class UsageError(Exception):
@@ -32,29 +32,6 @@ class StoredFileError(UsageError):
 
 class InputError(UsageError):
     pass
-
-
-@dataclasses.dataclass(frozen=True)
-class NeededModel:
-    """A stored model a run will load: its checkpoint folder and how to load it."""
-    checkpoint_dir: str
-    load: Callable[[], Any]  # returns the loaded model, which has `close()`
-
-
-def check_models(needed: Sequence[NeededModel]):
-    """Before any work: raise `InputError` unless every needed model loads.
-
-    Every checkpoint's files are looked for first, so that a missing one is named at once,
-    before the seconds it takes to build each model's graph; then each model is loaded
-    (names, shapes, data) and closed.
-    """
-    try:
-        for model in needed:
-            check_present(model.checkpoint_dir)
-        for model in needed:
-            model.load().close()
-    except CheckpointError as error:
-        raise InputError(str(error))
 
 
 def is_disk_full(error):

@@ -30,6 +30,7 @@ from thesis_repro.envs.experience import load_buffer
 from thesis_repro.envs.maze import configuration_key
 from thesis_repro.experiments import common, maze_models
 from thesis_repro.experiments.common import units
+from thesis_repro.experiments.common import needed_models
 from thesis_repro.experiments.common.json_files import write_json
 from thesis_repro.experiments.exp_5_2_2 import figures
 from thesis_repro.experiments.maze_models import REGIMES, StoredModels, setting_name
@@ -82,8 +83,8 @@ def check_inputs(context):
     models = stored_models(context)
     settings = [setting_name(regime, layout_name)
                 for layout_name in _needed_layouts(context) for regime in REGIMES]
-    common.check_models([
-        common.NeededModel(models.checkpoint_dir(setting, kind),
+    needed_models.check_models([
+        needed_models.NeededModel(models.checkpoint_dir(setting, kind),
                            functools.partial(models.load, setting, kind))
         for setting in settings for kind in KINDS])
     for layout_name in _needed_layouts(context):
