@@ -134,8 +134,9 @@ def draw_curves(out_dir, path):
     authors' run the title says so and (b), (c) are drawn alone."""
     curves, theirs = read_json(os.path.join(out_dir, "curves.json")), authors_curve(out_dir)
     panels = [] if theirs is None else [
-        ("(a) the C-SWM authors' code (tkipf/c-swm)", [(theirs, dict(color="black",
-                                                                      label="total"))])]
+        ("(a) the C-SWM authors' code (tkipf/c-swm)", [(theirs, dict(
+            color="black", label="total\n(their log's 6 decimals:\nsteps of 1e-6 x\n"
+                                 "samples / batches)"))])]
     for variant, terms in curves.items():
         panels.append(("(%s) ours: %s" % ("abc"[len(panels) + (theirs is None)],
                                           VARIANT_LABELS[variant]),
