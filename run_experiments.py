@@ -18,6 +18,7 @@ import dataclasses
 import os
 import signal
 import sys
+import threading
 import time
 
 from thesis_repro.configs import EPISODE_END, EPISODE_ENDS  # plain dataclasses: no TF, no gym
@@ -313,24 +314,40 @@ def _terminate(signum, frame):
     raise Terminated()
 
 
+@contextlib.contextmanager
+def sigterm_raises_terminated():
+    """SIGTERM raises `Terminated` while the driver runs, then the caller's handler is back.
+
+    Python runs signal handlers in the main thread, and only the main thread may set one.
+    Called from another thread (a pytest-xdist worker may start its tests in one: execnet
+    issue #96), the driver leaves SIGTERM to the main thread's handler.
+    """
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = signal.signal(signal.SIGTERM, _terminate)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
 def main(argv=None):
     parser, args = parse_args(sys.argv[1:] if argv is None else argv)
     # Imported after parsing so that --help and bad options answer at once.
     from thesis_repro.experiments.common import UsageError
-    previous = signal.signal(signal.SIGTERM, _terminate)
     try:
-        if args.seeds is not None:
-            sweep(args)
-        else:
-            execute(args, plan(args, chosen_ids(args)))
+        with sigterm_raises_terminated():
+            if args.seeds is not None:
+                sweep(args)
+            else:
+                execute(args, plan(args, chosen_ids(args)))
     except UsageError as error:  # one line, no usage: the options were fine, the paths not
         parser.exit(2, "%s: error: %s\n" % (parser.prog, error))
     except (KeyboardInterrupt, Terminated) as stop:
         sys.stderr.write("run_experiments.py: interrupted; the results folders are as they "
                          "were before this run\n")
         return EXIT_TERMINATED if isinstance(stop, Terminated) else EXIT_INTERRUPTED
-    finally:
-        signal.signal(signal.SIGTERM, previous)
     return 0
 
 

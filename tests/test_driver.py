@@ -1,8 +1,10 @@
 """The driver: what a run writes, its figures, and how bad input is refused without leftovers."""
 import json
 import os
+import signal
 import subprocess
 import sys
+import threading
 import warnings
 
 import matplotlib.figure
@@ -357,6 +359,29 @@ def test_quick_5_2_2_writes_value_maps_and_the_generalisation_table(quick_5_2_2)
     inputs = _json(quick_5_2_2 / "run.json")["inputs"]["5.2.1"]
     assert (inputs["seed"], inputs["quick"], inputs["git_revision"]) == (
         1, True, models["git_revision"])
+
+
+def test_the_driver_restores_the_sigterm_handler_and_runs_outside_the_main_thread(
+        capsys, tmp_path):
+    argv = ["--experiment", "5.2.2", "--quick", "--out", str(tmp_path)]  # refused at once
+    before = signal.getsignal(signal.SIGTERM)
+    refused(capsys, argv)
+    assert signal.getsignal(signal.SIGTERM) is before
+    errors = []
+    thread = threading.Thread(target=lambda: errors.append(_exit_code(argv)))
+    thread.start()
+    thread.join()
+    assert errors == [2], errors  # refused as in the main thread, not a ValueError of signal
+    assert signal.getsignal(signal.SIGTERM) is before
+
+
+def _exit_code(argv):
+    try:
+        return run_experiments.main(argv)
+    except SystemExit as stop:
+        return stop.code
+    except Exception as error:  # noqa: BLE001: the test names it
+        return repr(error)
 
 
 def test_5_2_2_without_the_models_of_5_2_1_is_refused(capsys, tmp_path):
