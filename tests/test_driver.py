@@ -65,6 +65,8 @@ def test_quick_run_writes_every_expected_file(quick_5_2_1):
     assert record["seed"] == 1 and record["quick"] is True and record["only"] == []
     assert record["git_revision"] and record["step_caps"] == {"3": 18, "5": 50}
     assert record["inputs"] == {} and len(record["numerics_fingerprint"]) == 12
+    assert record["unit_minutes"]["units"] == len(SETTINGS)  # one unit per setting
+    assert record["unit_minutes"]["units_not_timed"] == 0
     assert not [p for p in os.listdir(str(out.parent)) if p.startswith(".")]
     assert os.stat(str(out)).st_mode & 0o777 == 0o777 & ~_umask()  # readable by others
 
@@ -486,6 +488,8 @@ def test_an_interrupted_run_resumes_with_the_numbers_of_an_uninterrupted_one(
     curves = _json(quick_5_2_1 / "curves.json")
     assert _json(resumed / "curves.json") == {s: curves[s] for s in _json(resumed / "curves.json")}
     assert _staging(tmp_path) == []
+    minutes = _json(resumed / "run.json")["unit_minutes"]  # the units of both sittings
+    assert (minutes["units"], minutes["units_not_timed"]) == (2, 0) and minutes["summed"] > 0
 
 
 def test_a_run_interrupted_mid_unit_resumes_after_the_unit_s_last_finished_epoch(

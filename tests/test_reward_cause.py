@@ -1,5 +1,6 @@
 """The reward-cause study's parts: the gradient probe, the matched initialisers, the reward
 variant whose f_global reads the agent, and the swapped-part world."""
+import json
 import re
 
 import numpy as np
@@ -189,3 +190,18 @@ def test_a_condition_names_its_layers_by_kind_part_and_function():
         _model("gnn", {"gnn": {"transition": "zeros", "reward": {"edge": "zeros",
                                                                    "node": "zeros"}},
                        "nn": "zeros"})
+
+
+def test_run_json_times_the_model_and_dqn_units_apart(quick_reward_cause):
+    from thesis_repro.experiments import exp_reward_cause
+    with open(str(quick_reward_cause / "run.json")) as handle:
+        record = json.load(handle)
+    config = exp_reward_cause.quick_config()
+    models = sum(len(config.layouts_of(label)) for label in config.conditions)
+    dqns = len([c for c in config.conditions.values() if c.agents])  # one unseen-maze chunk
+    by_part = record["unit_minutes_by_part"]
+    assert (by_part["models"]["units"], by_part["dqn"]["units"]) == (models, dqns)
+    assert by_part["models"]["units_not_timed"] == by_part["dqn"]["units_not_timed"] == 0
+    assert record["unit_minutes"]["units"] == models + dqns
+    # the models' epochs are a part of their units' time
+    assert 0 < record["model_training_minutes_summed"] < by_part["models"]["summed"]

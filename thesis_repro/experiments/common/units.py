@@ -47,9 +47,11 @@ def partial_units(out_dir):
 
 def _run_unit(job, out_dir, revision):
     try:
+        started = time.time()
         result = job()
         write_json(_unit_path(out_dir, job.name), {"name": job.name, "result": result,
-                                                   "git_revision": revision})
+                                                   "git_revision": revision,
+                                                   "seconds": time.time() - started})
     except Exception as error:
         if not is_disk_full(error):
             raise
@@ -174,6 +176,15 @@ def run_units(context, jobs):
         job.name: read_json(_unit_path(context.out_dir, job.name))["result"] for job in ran})
 
 
+def unit_minutes(kept):
+    """The time the finished units took, summed over every sitting of a resumed run: a
+    worker's minutes each (a unit resumed from its `partial_dir` counts its last sitting);
+    units kept before units were timed are counted apart."""
+    timed = [u["seconds"] for u in kept if "seconds" in u]
+    return {"summed": sum(timed) / 60.0, "units": len(timed),
+            "units_not_timed": len(kept) - len(timed)}
+
+
 def finish(context, metrics, plot, **record):
     """The end of every run: `metrics.json`, `run.json` and, for a whole run, the figures.
 
@@ -183,16 +194,18 @@ def finish(context, metrics, plot, **record):
       plot: `plot(out_dir)`, the experiment's figure drawing (skipped with `--only`).
       **record: further entries of `run.json` (sample counts, timings, ...). Every record
         holds `wall_minutes_this_run`: the minutes since the driver began this run (small
-        when it resumed finished units).
+        when it resumed finished units), and `unit_minutes`: the units' own minutes,
+        summed over all the sittings of the run.
     """
     if context.started is not None:
         record.setdefault("wall_minutes_this_run", (time.time() - context.started) / 60.0)
     write_json(os.path.join(context.out_dir, "metrics.json"), metrics)
-    unit_revisions = sorted({u["git_revision"] for u in finished_units(context.out_dir)})
+    kept = finished_units(context.out_dir)
     write_json(os.path.join(context.out_dir, "run.json"), run_record(
         context.experiment_id, context.config, context.seed, context.quick,
         only=list(context.only), inputs=input_provenance(context),
-        unit_git_revisions=unit_revisions, workers=context.workers, **record))
+        unit_git_revisions=sorted({u["git_revision"] for u in kept}), workers=context.workers,
+        unit_minutes=unit_minutes(kept), **record))
     if not context.only:
         plot(context.out_dir)
         figures = len(glob.glob(os.path.join(context.out_dir, "*.png")))

@@ -222,7 +222,23 @@ def run(context):
                                                            "dqn").items()}}
     metrics.update(summary.over_seeds(metrics, config))
     units.finish(context, metrics, plot, seeds=seeds, model_minutes_this_run=(trained - started) / 60.0,
-                 dqn_minutes_this_run=(time.time() - trained) / 60.0)
+                 dqn_minutes_this_run=(time.time() - trained) / 60.0,
+                 unit_minutes_by_part=minutes_by_part(context.out_dir),
+                 model_training_minutes_summed=training_minutes(models))
+
+
+def minutes_by_part(out_dir):
+    """`units.unit_minutes` of the model units and of the DQN units apart."""
+    kept = units.finished_units(out_dir)
+    return {part: units.unit_minutes([u for u in kept if u["name"].endswith("/" + part)])
+            for part in ("models", "dqn")}
+
+
+def training_minutes(models):
+    """The models' training epochs (`seconds_per_epoch` x epochs), summed over every model
+    of every sitting: one worker's minutes."""
+    return sum(scores["seconds_per_epoch"] * job.job.setting.epochs
+               for job in models.jobs for scores in models[job]["metrics"].values()) / 60.0
 
 
 def plot(out_dir):
