@@ -78,6 +78,10 @@ COMPARISONS = (
      ("zeros", "gnn"), ">"),
     ("R on target: reward edge/node drawn at least drawn", "test_reward_on_target",
      ("reward_edge_node", "gnn"), ("drawn", "gnn"), ">="),
+    ("reward MSE: reward edge/node drawn below zeros (GNN)", "test_reward_mse",
+     ("reward_edge_node", "gnn"), ("zeros", "gnn"), "<"),
+    ("reward MSE: reward edge/node drawn at most drawn (GNN)", "test_reward_mse",
+     ("reward_edge_node", "gnn"), ("drawn", "gnn"), "<="),
     ("transition MSE: drawn above zeros (GNN)", "test_transition_mse", ("drawn", "gnn"),
      ("zeros", "gnn"), ">"),
     ("transition MSE: reward edge/node drawn equal to zeros (GNN)", "test_transition_mse",
@@ -86,16 +90,29 @@ COMPARISONS = (
      ("global_reads_agent", "gnn"), ("drawn", "gnn"), ">"),
     ("R on target: f_global reads the agent at least drawn NN", "test_reward_on_target",
      ("global_reads_agent", "gnn"), ("drawn", "nn"), ">="),
+    ("reward MSE: f_global reads the agent below drawn GNN", "test_reward_mse",
+     ("global_reads_agent", "gnn"), ("drawn", "gnn"), "<"),
+    ("reward MSE: f_global reads the agent at most drawn NN", "test_reward_mse",
+     ("global_reads_agent", "gnn"), ("drawn", "nn"), "<="),
     ("unseen success: reward edge/node drawn above zeros", "success_rate",
      ("reward_edge_node", "gnn"), ("zeros", "gnn"), ">"),
+    ("unseen success: reward edge/node drawn at least drawn", "success_rate",
+     ("reward_edge_node", "gnn"), ("drawn", "gnn"), ">="),
+    ("unseen value error: reward edge/node drawn below zeros", "value_mae",
+     ("reward_edge_node", "gnn"), ("zeros", "gnn"), "<"),
+    ("unseen value error: reward edge/node drawn at most drawn", "value_mae",
+     ("reward_edge_node", "gnn"), ("drawn", "gnn"), "<="),
     ("unseen success: GNN transition + NN reward above NN (zeros)", "success_rate",
      ("zeros", "gnn+nn"), ("zeros", "nn"), ">"),
     ("unseen success: GNN transition + NN reward above NN (drawn)", "success_rate",
      ("drawn", "gnn+nn"), ("drawn", "nn"), ">"),
+    ("unseen value error: GNN transition + NN reward below NN (zeros)", "value_mae",
+     ("zeros", "gnn+nn"), ("zeros", "nn"), "<"),
     ("unseen value error: GNN transition + NN reward below NN (drawn)", "value_mae",
      ("drawn", "gnn+nn"), ("drawn", "nn"), "<"),
 )
-RELATIONS = {">": np.greater, ">=": np.greater_equal, "<": np.less, "==": np.equal}
+RELATIONS = {">": np.greater, ">=": np.greater_equal, "<": np.less, "<=": np.less_equal,
+             "==": np.equal}
 
 
 def _per_seed_values(metrics, number, side):
