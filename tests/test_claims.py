@@ -142,6 +142,26 @@ def test_a_number_the_run_could_not_measure_leaves_its_claim_not_run(tmp_path):
     assert rows["6.2c"].verdict == ledger.SUPPORTED  # the other numbers are still read
 
 
+def test_7f_reads_the_swap_on_the_unseen_5x5_two_room_mazes(tmp_path):
+    # The thesis run's reward_cause has the 5x5 pair the quick run lacks: the quick file,
+    # its 3x3 pair renamed, read as 7f reads it, before the thesis numbers exist.
+    with open(os.path.join(STORED, "quick", "reward_cause", "metrics.json")) as handle:
+        text = handle.read().replace('"3x3_2_rooms"', '"5x5_2_rooms"')
+    (tmp_path / "reward_cause").mkdir()
+    (tmp_path / "reward_cause" / "metrics.json").write_text(text)
+
+    def swap_succeeds(rate):
+        def change(data):
+            data["generalisation"]["zeros"]["seed_1"]["5x5_2_rooms"]["summary"]["gnn+nn"][
+                "success_rate"]["mean"] = rate
+        return change
+    rows = {r.claim.id: r for r in claims.rows(str(tmp_path))}
+    assert rows["7f"].verdict == ledger.NOT_SUPPORTED, rows["7f"].missing  # 0 against 0
+    assert rows["7f"].files == ("reward_cause/metrics.json",)
+    edit(tmp_path, "reward_cause/metrics.json", swap_succeeds(0.5))
+    assert verdicts(tmp_path)["7f"] == ledger.SUPPORTED
+
+
 def test_the_quick_references_ledger_is_regenerated_with_what_quick_sizes_cannot_measure(
         tmp_path):
     # `make quick-reference` ends with this ledger: claims whose setting, epoch or case a
