@@ -205,3 +205,12 @@ def test_run_json_times_the_model_and_dqn_units_apart(quick_reward_cause):
     assert record["unit_minutes"]["units"] == models + dqns
     # the models' epochs are a part of their units' time
     assert 0 < record["model_training_minutes_summed"] < by_part["models"]["summed"]
+
+
+def test_the_dqns_announced_are_the_dqns_trained(quick_reward_cause):
+    from thesis_repro.experiments import exp_reward_cause
+    with open(str(quick_reward_cause / "metrics.json")) as handle:
+        tables = json.load(handle)["generalisation"]
+    trained = sum(len(row) - 1 for seeds in tables.values() for pairs in seeds.values()
+                  for table in pairs.values() for row in table["mazes"])  # all but "layout"
+    assert trained == exp_reward_cause.dqn_count(exp_reward_cause.quick_config(), [1]) == 10

@@ -175,6 +175,13 @@ def model_jobs(context, seeds):
     return jobs
 
 
+def dqn_count(config, seeds):
+    """The DQNs of phase 2: each condition's agents on every unseen maze of every seed."""
+    planning = config.planning
+    return len(seeds) * planning.unseen_layouts * len(planning.layouts) * sum(
+        len(condition.agents) for condition in config.conditions.values())
+
+
 def agent_jobs(context, seeds, finished):
     """Phase 2: the condition's DQNs on the unseen mazes of every setting phase 1 finished."""
     config, jobs = context.config, []
@@ -206,8 +213,10 @@ def _by_label(finished, jobs, part):
 def run(context):
     config = context.config
     seeds = seeding.seeds_of(config.seed_count, context.seed)
-    context.log("reward-cause study: %s x %d seeds, %d worker(s)" % (
-        "/".join(config.conditions), len(seeds), context.workers))
+    context.log("reward-cause study: %s x %d seeds, %d worker(s); the models first, then "
+                "%d DQNs on the unseen mazes (their time is not in the models' estimate)" % (
+                    "/".join(config.conditions), len(seeds), context.workers,
+                    dqn_count(config, seeds)))
     started = time.time()
     models = units.run_units(context, model_jobs(context, seeds))
     trained = time.time()
