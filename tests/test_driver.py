@@ -174,6 +174,23 @@ def test_plot_only_redraws_every_figure_byte_for_byte_and_each_draws_its_data(
     assert not [p for p in os.listdir(str(folder.parent)) if p.startswith(".")]
 
 
+def test_reward_cause_redraws_its_figure_byte_for_byte_a_panel_per_condition(
+        quick_reward_cause, copy_results, monkeypatch):
+    from thesis_repro.experiments.exp_reward_cause import CONDITIONS
+    from thesis_repro.experiments.exp_reward_cause import figures as figures_reward
+    folder = copy_results(quick_reward_cause)
+    (folder / "fig_reward_gradients.png").unlink()
+    drawn = _Drawn(monkeypatch)
+    assert run_experiments.main(["--experiment", "reward_cause", "--plot-only", "--out",
+                                 str(folder.parent)]) == 0
+    assert sorted(drawn.figures) == sorted(figures_reward.FIGURES) == ["fig_reward_gradients"]
+    panels = drawn.figures["fig_reward_gradients"]
+    assert len(panels) == len(CONDITIONS) and all(count > 0 for count in panels), panels
+    assert drawn.unlabelled["fig_reward_gradients"] == []
+    for name in ("fig_reward_gradients.png", "summary.md"):
+        assert (folder / name).read_bytes() == (quick_reward_cause / name).read_bytes(), name
+
+
 def _from_matplotlib(warning):
     """A warning that matplotlib raised (in its code, or about the figures' code)."""
     return "matplotlib" in warning.filename or "figures" in warning.filename or \

@@ -7,6 +7,7 @@ import numpy as np
 
 from thesis_repro import plots
 from thesis_repro.experiments.common.json_files import read_json
+from thesis_repro.experiments.common.output_folders import draw_figures
 from thesis_repro.experiments.exp_reward_cause import conditions
 
 LINEAR_THRESHOLD = 1e-8  # symlog: below this the axis is linear, so an exact 0 shows as 0
@@ -51,17 +52,18 @@ def draw_gradients(out_dir, path):
         ax.set_title("%s (%d GNN%s: seeds x settings)" % (
             label, entry["gnns"], "" if entry["gnns"] == 1 else "s"), fontsize=10)
         ax.set_xlabel("variable of the GNN reward model")
+        ax.set_ylabel("gradient norm of Eq 4.2")
         ax.grid(axis="y", alpha=0.3)
-    axes[0][0].set_ylabel("gradient norm of Eq 4.2 (symlog; 0 = exactly zero)\n"
-                          "median over seeds and settings, bars min-max")
     plots.legend_outside(axes[0][-1])
-    fig.tight_layout()
+    fig.suptitle("The gradient of the reward loss (Eq 4.2, whole training set) on each "
+                 "variable of the GNN reward model: median over seeds and settings, bars "
+                 "min-max; symlog axis, so an exact 0 shows as 0", fontsize=11)
+    fig.tight_layout(rect=(0, 0, 1, 0.94))
     plots.save(fig, path)
 
 
-FIGURES = {"fig_reward_gradients.png": draw_gradients}
+FIGURES = {"fig_reward_gradients": draw_gradients}
 
 
 def draw_all(out_dir):
-    for name, draw in FIGURES.items():
-        draw(out_dir, os.path.join(out_dir, name))
+    draw_figures(out_dir, FIGURES)
