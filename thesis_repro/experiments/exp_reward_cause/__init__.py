@@ -176,10 +176,12 @@ def model_jobs(context, seeds):
 
 
 def dqn_count(config, seeds):
-    """The DQNs of phase 2: each condition's agents on every unseen maze of every seed."""
+    """The DQNs of phase 2: each condition's agents on every unseen maze of its settings
+    (`agent_jobs`), for every seed."""
     planning = config.planning
-    return len(seeds) * planning.unseen_layouts * len(planning.layouts) * sum(
-        len(condition.agents) for condition in config.conditions.values())
+    return len(seeds) * planning.unseen_layouts * sum(
+        len(condition.agents) * len(set(planning.layouts) & set(config.layouts_of(label)))
+        for label, condition in config.conditions.items())
 
 
 def agent_jobs(context, seeds, finished):
