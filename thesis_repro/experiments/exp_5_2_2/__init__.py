@@ -29,8 +29,7 @@ from thesis_repro.envs.encoding import vector_state
 from thesis_repro.envs.experience import load_buffer
 from thesis_repro.envs.maze import configuration_key
 from thesis_repro.experiments import common, maze_models
-from thesis_repro.experiments.common import units
-from thesis_repro.experiments.common import needed_models
+from thesis_repro.experiments.common import needed_models, units
 from thesis_repro.experiments.common.json_files import write_json
 from thesis_repro.experiments.exp_5_2_2 import figures
 from thesis_repro.experiments.maze_models import REGIMES, StoredModels, setting_name
@@ -85,7 +84,7 @@ def check_inputs(context):
                 for layout_name in _needed_layouts(context) for regime in REGIMES]
     needed_models.check_models([
         needed_models.NeededModel(models.checkpoint_dir(setting, kind),
-                           functools.partial(models.load, setting, kind))
+                                  functools.partial(models.load, setting, kind))
         for setting in settings for kind in KINDS])
     for layout_name in _needed_layouts(context):
         path = models.training_buffer(setting_name("random", layout_name))

@@ -26,8 +26,7 @@ from thesis_repro import configs, seeding, statistics
 from thesis_repro.agents import DQNAgent, train
 from thesis_repro.envs.minigrid import MiniGridMaze
 from thesis_repro.experiments import common, latent_models
-from thesis_repro.experiments.common import units
-from thesis_repro.experiments.common import needed_models
+from thesis_repro.experiments.common import needed_models, units
 from thesis_repro.experiments.common.json_files import write_json
 from thesis_repro.experiments.exp_5_2_4 import figures
 from thesis_repro.experiments.latent_models import StoredLatentModels, checkpoint_dir, unit_name
@@ -72,7 +71,7 @@ def check_inputs(context):
     """Before any work: every 5.2.3 checkpoint this run will plan in."""
     needed_models.check_models([
         needed_models.NeededModel(checkpoint_dir(job.models.folder, job.seed, job.kind),
-                           functools.partial(job.models.load, job.seed, job.kind))
+                                  functools.partial(job.models.load, job.seed, job.kind))
         for job in units.chosen(context, make_jobs(context))])
 
 
