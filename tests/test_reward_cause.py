@@ -2,10 +2,12 @@
 variant whose f_global reads the agent, and the swapped-part world."""
 import json
 import re
+import shutil
 
 import numpy as np
 import pytest
 
+from comparison import read_leaves
 from thesis_repro.envs import LAYOUTS, Maze
 from thesis_repro.envs.experience import every_transition
 from thesis_repro.experiments import exp_5_2_2
@@ -192,19 +194,44 @@ def test_a_condition_names_its_layers_by_kind_part_and_function():
                        "nn": "zeros"})
 
 
-def test_run_json_times_the_model_and_dqn_units_apart(quick_reward_cause):
+def test_run_json_times_the_models_and_the_dqns_of_its_units_apart(quick_reward_cause):
     from thesis_repro.experiments import exp_reward_cause
     with open(str(quick_reward_cause / "run.json")) as handle:
         record = json.load(handle)
     config = exp_reward_cause.quick_config()
-    models = sum(len(config.layouts_of(label)) for label in config.conditions)
-    dqns = len([c for c in config.conditions.values() if c.agents])  # one unseen-maze chunk
+    count = sum(len(config.layouts_of(label)) for label in config.conditions)
+    assert record["unit_minutes"]["units"] == count  # a unit: one condition, seed, setting
+    assert record["unit_minutes"]["units_not_timed"] == 0
     by_part = record["unit_minutes_by_part"]
-    assert (by_part["models"]["units"], by_part["dqn"]["units"]) == (models, dqns)
-    assert by_part["models"]["units_not_timed"] == by_part["dqn"]["units_not_timed"] == 0
-    assert record["unit_minutes"]["units"] == models + dqns
+    assert by_part["models"] > 0 and by_part["dqn"] > 0
+    assert by_part["models"] + by_part["dqn"] <= record["unit_minutes"]["summed"]
     # the models' epochs are a part of their units' time
-    assert 0 < record["model_training_minutes_summed"] < by_part["models"]["summed"]
+    assert 0 < record["model_training_minutes_summed"] < by_part["models"]
+
+
+def test_a_run_resumes_from_its_units_json_alone(quick_reward_cause, tmp_path, monkeypatch):
+    """Interrupted after its units, with everything but their JSON removed from the staging
+    folder (no models, no data: as on a fresh machine), the run finishes without training
+    again, to the metrics of an uninterrupted run."""
+    import run_experiments
+    from thesis_repro.experiments import exp_reward_cause
+    from thesis_repro.experiments.common import units
+
+    def interrupted(*args):
+        raise KeyboardInterrupt
+    argv = ["--experiment", "reward_cause", "--quick", "--out", str(tmp_path)]
+    with monkeypatch.context() as patch:
+        patch.setattr(exp_reward_cause.summary, "over_seeds", interrupted)
+        assert run_experiments.main(argv) != 0
+    staging, = tmp_path.glob(".staging-reward_cause-*")
+    for folder in staging.iterdir():
+        if folder.name != units.UNITS:
+            shutil.rmtree(str(folder))
+    assert run_experiments.main(argv) == 0
+    resumed = tmp_path / "reward_cause"
+    assert read_leaves(str(resumed / "metrics.json")) == read_leaves(
+        str(quick_reward_cause / "metrics.json"))  # all but the timings
+    assert [p.name for p in resumed.glob("*/seed_1/*/*")] == []  # nothing trained or saved
 
 
 def test_the_dqns_announced_are_the_dqns_trained(quick_reward_cause):

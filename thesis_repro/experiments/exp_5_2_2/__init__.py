@@ -266,6 +266,12 @@ def generalisation_table(finished, config):
     rows = {}
     for job, job_rows in finished:  # chunks in order, so the mazes keep their indices
         rows.setdefault(job.layout_name, []).extend(job_rows)
+    return tables_of(rows, config)
+
+
+def tables_of(rows, config):
+    """`{pair: {'summary': summarise(...), 'mazes': rows}}` from every pair's rows, in
+    maze order (`{pair: rows}`), the pairs in `config.layouts`' order."""
     return {name: {"summary": summarise(rows[name], config), "mazes": rows[name]}
             for name in config.layouts if name in rows}
 

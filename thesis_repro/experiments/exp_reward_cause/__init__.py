@@ -19,16 +19,17 @@ each random op by the ops made before it, so every variable a condition does not
 starts from the same values in all conditions of a seed (tested). The zero baseline is
 therefore this study's own, not 5.2.1's: their zeros are made by other ops.
 
-Per condition and seed, 5.2.1's code trains the random-maze models of the condition's
-kinds and records the gradient norm of Eq 4.2 on every variable of the GNN reward model
-at initialisation and after `gradient_epochs` and the last epoch (the whole training set,
-one gradient). Then 5.2.2's DQNs plan on the seed's unseen mazes in the condition's
-`agents`: a model kind, or '<transition kind>+<reward kind>' (a `SwappedParts` model of the
-condition's two kinds), under the default episode end (`configs.EPISODE_END`).
+A unit (`SettingUnit`) is one condition, seed and random-maze setting. It trains the
+setting's models of the condition's kinds with 5.2.1's code, recording the gradient norm of
+Eq 4.2 on every variable of the GNN reward model at initialisation and after
+`gradient_epochs` and the last epoch (the whole training set, one gradient). Then 5.2.2's
+DQNs plan on the setting's unseen mazes in the condition's `agents`: a model kind, or
+'<transition kind>+<reward kind>' (a `SwappedParts` model of the condition's two kinds),
+under the default episode end (`configs.EPISODE_END`). A finished unit is its JSON alone.
 
 Output under `out_dir`:
   <condition>/seed_<s>/  the models of one condition and seed in 5.2.1's layout (not
-                         committed)
+                         committed; a unit plans in its models in the same sitting)
   metrics.json     `models` and `generalisation` per condition and seed (5.2.1's and
                    5.2.2's scores), `over_seeds` of both, and `mechanism` (the gradients)
   summary.md       the answers' numbers, over seeds and seed by seed
@@ -48,6 +49,7 @@ from thesis_repro.experiments.exp_output_init import with_output_init
 from thesis_repro.experiments.exp_reward_cause import figures, summary
 from thesis_repro.experiments.exp_reward_cause.conditions import CONDITIONS, Condition
 from thesis_repro.experiments.maze_models import StoredModels, new_model, setting_name
+from thesis_repro.progress import Progress
 
 EXPERIMENT_ID = "reward_cause"
 REQUIRES = ()
@@ -159,7 +161,59 @@ def _folder(context, label):
     return folder
 
 
-def model_jobs(context, seeds):
+@dataclasses.dataclass(frozen=True)
+class SettingUnit:
+    """A unit: one condition, seed and random-maze setting. It trains the setting's models
+    (`ModelsJob`) and then plans the condition's DQNs on the setting's unseen mazes in them
+    (5.2.2's `UnseenJob`s, one after the other). The DQNs read the models the unit has just
+    saved, so a finished unit needs nothing but its JSON: a run resumes from its finished
+    units alone, on another machine too (the checkpoints are not kept between sittings)."""
+    label: str  # the condition and seed, e.g. 'drawn/seed_2'
+    models: ModelsJob
+    planning: exp_5_2_2.Config  # 5.2.2's unseen mazes (None: no DQNs in this setting)
+    agents: Tuple[str, ...]  # the condition's DQNs on every unseen maze
+    log: Progress
+
+    @property
+    def name(self):
+        return "%s/%s" % (self.label, self.models.name)
+
+    @property
+    def dqns(self):
+        return len(self.agents) * self.planning.unseen_layouts if self.planning else 0
+
+    @property
+    def cost(self):
+        """The models' cost (`SettingJob.cost`) and the DQNs' in the same units."""
+        return self.models.cost + self.dqns * DQN_COST
+
+    def __call__(self):
+        started = time.time()
+        result = {"models": self.models()}
+        trained = time.time()
+        result["unseen_rows"] = [row for job in self.dqn_jobs() for row in job()]
+        result["seconds"] = {"models": trained - started, "dqn": time.time() - trained}
+        return result
+
+    def dqn_jobs(self):
+        """5.2.2's `UnseenJob`s on this unit's models (their unseen mazes exclude the
+        configurations of the training data the unit has just gathered)."""
+        if not self.dqns:
+            return []
+        setting = self.models.setting
+        stored = StoredModels(folder=setting.out_dir, training=setting.config.training)
+        return exp_5_2_2.unseen_jobs(self.planning, [setting.layout_name], stored, setting.seed,
+                                     self.log, agents=self.agents)
+
+
+# The cost of one DQN in `SettingJob.cost`'s units (epochs x episodes x cells), for the
+# estimate of the time left only: about the share of the models' time that one DQN's took
+# in this study's first units at thesis settings.
+DQN_COST = 5.0e4
+
+
+def setting_units(context, seeds):
+    """Every unit of the run, condition by condition, seed by seed."""
     config, jobs = context.config, []
     for label, condition in config.conditions.items():
         models = config.models_of(label)
@@ -169,87 +223,72 @@ def model_jobs(context, seeds):
                     regime=REGIME, layout_name=name, config=models, seed=s,
                     out_dir=_folder(context, _label(label, s)), log=context.log)
                 epochs = tuple(sorted(set(config.gradient_epochs) | {setting.epochs}))
-                jobs.append(units.Labelled(_label(label, s), "models", ModelsJob(
-                    setting=setting, kinds=condition.kinds,
-                    reward_reads=condition.reward_reads, gradient_epochs=epochs)))
+                plans = condition.agents and name in config.planning.layouts
+                jobs.append(SettingUnit(
+                    label=_label(label, s), models=ModelsJob(
+                        setting=setting, kinds=condition.kinds,
+                        reward_reads=condition.reward_reads, gradient_epochs=epochs),
+                    planning=config.planning if plans else None, agents=condition.agents,
+                    log=context.log))
     return jobs
 
 
 def dqn_count(config, seeds):
-    """The DQNs of phase 2: each condition's agents on every unseen maze of its settings
-    (`agent_jobs`), for every seed."""
+    """The DQNs of the run: each condition's agents on every unseen maze of its settings
+    that 5.2.2 plans in (`SettingUnit.dqns`), for every seed."""
     planning = config.planning
     return len(seeds) * planning.unseen_layouts * sum(
         len(condition.agents) * len(set(planning.layouts) & set(config.layouts_of(label)))
         for label, condition in config.conditions.items())
 
 
-def agent_jobs(context, seeds, finished):
-    """Phase 2: the condition's DQNs on the unseen mazes of every setting phase 1 finished."""
-    config, jobs = context.config, []
-    for label, condition in config.conditions.items():
-        for s in seeds:
-            names = [n for n in config.planning.layouts
-                     if "%s/%s/models" % (_label(label, s), setting_name(REGIME, n))
-                     in finished]
-            if not condition.agents or not names:
-                continue
-            stored = StoredModels(folder=os.path.join(context.out_dir, _label(label, s)),
-                                  training=config.models_of(label).training)
-            jobs += [units.Labelled(_label(label, s), "dqn", job) for job in
-                     exp_5_2_2.unseen_jobs(config.planning, names, stored, s, context.log,
-                                           unit_prefix=REGIME + "_", agents=condition.agents)]
-    return jobs
-
-
-def _by_label(finished, jobs, part):
-    """`{condition: {'seed_<s>': [(job, result)]}}` of the jobs of one part."""
+def _by_label(finished, read):
+    """`{condition: {'seed_<s>': [(unit's SettingJob, read(its result))]}}`, None left out."""
     out = {}
-    for job in jobs:
-        if job.part == part:
-            condition, seed = job.label.split("/")
-            out.setdefault(condition, {}).setdefault(seed, []).append((job.job, finished[job]))
+    for unit in finished.jobs:
+        value = read(finished[unit])
+        if value is not None:
+            condition, seed = unit.label.split("/")
+            out.setdefault(condition, {}).setdefault(seed, []).append(
+                (unit.models.setting, value))
     return out
 
 
 def run(context):
     config = context.config
     seeds = seeding.seeds_of(config.seed_count, context.seed)
-    context.log("reward-cause study: %s x %d seeds, %d worker(s); the models first, then "
-                "%d DQNs on the unseen mazes (their time is not in the models' estimate)" % (
+    context.log("reward-cause study: %s x %d seeds, %d worker(s); each unit trains one "
+                "setting's models, then plans its DQNs in them (%d DQNs in all)" % (
                     "/".join(config.conditions), len(seeds), context.workers,
                     dqn_count(config, seeds)))
-    started = time.time()
-    models = units.run_units(context, model_jobs(context, seeds))
-    trained = time.time()
-    planning = units.run_units(context, agent_jobs(context, seeds, models.results))
-    metrics = {
-        "models": {label: {seed: {job.name: result["metrics"] for job, result in pairs}
+    finished = units.run_units(context, setting_units(context, seeds))
+    models = _by_label(finished, lambda result: result["models"]["metrics"])
+    rows = _by_label(finished, lambda result: result["unseen_rows"] or None)
+    metrics = {  # 5.2.1's scores per setting, 5.2.2's table per pair (Fig 5.5 maze)
+        "models": {label: {seed: {setting.name: m for setting, m in pairs}
                            for seed, pairs in by_seed.items()}
-                   for label, by_seed in _by_label(models, models.jobs, "models").items()},
-        "generalisation": {label: {seed: exp_5_2_2.generalisation_table(pairs, config.planning)
-                                   for seed, pairs in by_seed.items()}
-                           for label, by_seed in _by_label(planning, planning.jobs,
-                                                           "dqn").items()}}
+                   for label, by_seed in models.items()},
+        "generalisation": {label: {seed: exp_5_2_2.tables_of(
+            {setting.layout_name: r for setting, r in pairs}, config.planning)
+            for seed, pairs in by_seed.items()} for label, by_seed in rows.items()}}
     metrics.update(summary.over_seeds(metrics, config))
-    units.finish(context, metrics, plot, seeds=seeds, model_minutes_this_run=(trained - started) / 60.0,
-                 dqn_minutes_this_run=(time.time() - trained) / 60.0,
-                 unit_minutes_by_part=minutes_by_part(context.out_dir),
-                 model_training_minutes_summed=training_minutes(models))
+    units.finish(context, metrics, plot, seeds=seeds,
+                 unit_minutes_by_part=minutes_by_part(finished),
+                 model_training_minutes_summed=training_minutes(finished))
 
 
-def minutes_by_part(out_dir):
-    """`units.unit_minutes` of the model units and of the DQN units apart."""
-    kept = units.finished_units(out_dir)
-    return {part: units.unit_minutes([u for u in kept if u["name"].endswith("/" + part)])
+def minutes_by_part(finished):
+    """The units' minutes spent on the models and on the DQNs, summed over the units."""
+    return {part: sum(finished[unit]["seconds"][part] for unit in finished.jobs) / 60.0
             for part in ("models", "dqn")}
 
 
-def training_minutes(models):
+def training_minutes(finished):
     """The models' training epochs (`seconds_per_epoch` x epochs), summed over every model
     of every sitting: one worker's minutes."""
-    return sum(scores["seconds_per_epoch"] * job.job.setting.epochs
-               for job in models.jobs for scores in models[job]["metrics"].values()) / 60.0
+    return sum(scores["seconds_per_epoch"] * unit.models.setting.epochs
+               for unit in finished.jobs
+               for scores in finished[unit]["models"]["metrics"].values()) / 60.0
 
 
 def plot(out_dir):
