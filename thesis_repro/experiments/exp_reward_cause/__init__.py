@@ -40,7 +40,7 @@ import dataclasses
 import functools
 import os
 import time
-from typing import Dict, Tuple
+from typing import Dict, Optional, Tuple
 
 from thesis_repro import configs, seeding
 from thesis_repro.experiments import exp_5_2_1, exp_5_2_2
@@ -110,8 +110,8 @@ def check_inputs(context):
 
 @dataclasses.dataclass(frozen=True)
 class ModelsJob:
-    """Phase 1: one random-maze setting's models of one condition and seed (5.2.1's code),
-    with the gradient probe of the GNN reward model."""
+    """The first half of a unit: one random-maze setting's models of one condition and
+    seed (5.2.1's code), with the gradient probe of the GNN reward model."""
     setting: exp_5_2_1.SettingJob  # its data, the condition's config, the seed, the folder
     kinds: Tuple[str, ...]
     reward_reads: str
@@ -170,7 +170,7 @@ class SettingUnit:
     units alone, on another machine too (the checkpoints are not kept between sittings)."""
     label: str  # the condition and seed, e.g. 'drawn/seed_2'
     models: ModelsJob
-    planning: exp_5_2_2.Config  # 5.2.2's unseen mazes (None: no DQNs in this setting)
+    planning: Optional[exp_5_2_2.Config]  # 5.2.2's unseen mazes; None: no DQNs here
     agents: Tuple[str, ...]  # the condition's DQNs on every unseen maze
     log: Progress
 
@@ -207,9 +207,9 @@ class SettingUnit:
 
 
 # The cost of one DQN in `SettingJob.cost`'s units (epochs x episodes x cells), for the
-# estimate of the time left only: about the share of the models' time that one DQN's took
-# in this study's first units at thesis settings.
-DQN_COST = 5.0e4
+# estimate of the time left only: in the first units at thesis settings, a model cost of
+# 1e4 took about a second and a DQN 1.3 to 3 seconds.
+DQN_COST = 2.0e4
 
 
 def setting_units(context, seeds):
@@ -242,15 +242,15 @@ def dqn_count(config, seeds):
         for label, condition in config.conditions.items())
 
 
-def _by_label(finished, read):
-    """`{condition: {'seed_<s>': [(unit's SettingJob, read(its result))]}}`, None left out."""
+def _by_label(finished, read, key):
+    """`{condition: {'seed_<s>': {key(unit's SettingJob): read(its result)}}}`, the units
+    whose `read` is None left out."""
     out = {}
     for unit in finished.jobs:
         value = read(finished[unit])
         if value is not None:
             condition, seed = unit.label.split("/")
-            out.setdefault(condition, {}).setdefault(seed, []).append(
-                (unit.models.setting, value))
+            out.setdefault(condition, {}).setdefault(seed, {})[key(unit.models.setting)] = value
     return out
 
 
@@ -262,15 +262,14 @@ def run(context):
                     "/".join(config.conditions), len(seeds), context.workers,
                     dqn_count(config, seeds)))
     finished = units.run_units(context, setting_units(context, seeds))
-    models = _by_label(finished, lambda result: result["models"]["metrics"])
-    rows = _by_label(finished, lambda result: result["unseen_rows"] or None)
-    metrics = {  # 5.2.1's scores per setting, 5.2.2's table per pair (Fig 5.5 maze)
-        "models": {label: {seed: {setting.name: m for setting, m in pairs}
-                           for seed, pairs in by_seed.items()}
-                   for label, by_seed in models.items()},
-        "generalisation": {label: {seed: exp_5_2_2.tables_of(
-            {setting.layout_name: r for setting, r in pairs}, config.planning)
-            for seed, pairs in by_seed.items()} for label, by_seed in rows.items()}}
+    rows = _by_label(finished, lambda result: result["unseen_rows"] or None,
+                     key=lambda setting: setting.layout_name)  # 5.2.2's pair: a Fig 5.5 maze
+    metrics = {  # 5.2.1's scores per setting, 5.2.2's table per pair
+        "models": _by_label(finished, lambda result: result["models"]["metrics"],
+                            key=lambda setting: setting.name),
+        "generalisation": {label: {seed: exp_5_2_2.tables_of(pairs, config.planning)
+                                   for seed, pairs in by_seed.items()}
+                           for label, by_seed in rows.items()}}
     metrics.update(summary.over_seeds(metrics, config))
     units.finish(context, metrics, plot, seeds=seeds,
                  unit_minutes_by_part=minutes_by_part(finished),
