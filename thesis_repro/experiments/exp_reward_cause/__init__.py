@@ -207,8 +207,8 @@ class SettingUnit:
 
 
 # The cost of one DQN in `SettingJob.cost`'s units (epochs x episodes x cells), for the
-# estimate of the time left only: in the first units at thesis settings, a model cost of
-# 1e4 took about a second and a DQN 1.3 to 3 seconds.
+# estimate of the time left only: in the thesis run's units (one worker), a model cost of
+# 1e4 took 1 to 4 seconds and a DQN 1 to 5 seconds.
 DQN_COST = 2.0e4
 
 
