@@ -40,7 +40,7 @@ import dataclasses
 import functools
 import os
 import time
-from typing import Dict, Optional, Tuple
+from typing import Dict, Tuple
 
 from thesis_repro import configs, seeding
 from thesis_repro.experiments import exp_5_2_1, exp_5_2_2
@@ -170,8 +170,8 @@ class SettingUnit:
     units alone, on another machine too (the checkpoints are not kept between sittings)."""
     label: str  # the condition and seed, e.g. 'drawn/seed_2'
     models: ModelsJob
-    planning: Optional[exp_5_2_2.Config]  # 5.2.2's unseen mazes; None: no DQNs here
-    agents: Tuple[str, ...]  # the condition's DQNs on every unseen maze
+    planning: exp_5_2_2.Config  # 5.2.2's unseen mazes
+    agents: Tuple[str, ...]  # the DQNs on every unseen maze; none where 5.2.2 plans none
     log: Progress
 
     @property
@@ -180,7 +180,7 @@ class SettingUnit:
 
     @property
     def dqns(self):
-        return len(self.agents) * self.planning.unseen_layouts if self.planning else 0
+        return len(self.agents) * self.planning.unseen_layouts
 
     @property
     def cost(self):
@@ -223,12 +223,12 @@ def setting_units(context, seeds):
                     regime=REGIME, layout_name=name, config=models, seed=s,
                     out_dir=_folder(context, _label(label, s)), log=context.log)
                 epochs = tuple(sorted(set(config.gradient_epochs) | {setting.epochs}))
-                plans = condition.agents and name in config.planning.layouts
                 jobs.append(SettingUnit(
                     label=_label(label, s), models=ModelsJob(
                         setting=setting, kinds=condition.kinds,
                         reward_reads=condition.reward_reads, gradient_epochs=epochs),
-                    planning=config.planning if plans else None, agents=condition.agents,
+                    planning=config.planning, agents=condition.agents
+                    if name in config.planning.layouts else (),
                     log=context.log))
     return jobs
 
