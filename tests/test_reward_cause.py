@@ -3,6 +3,7 @@ variant whose f_global reads the agent, and the swapped-part world."""
 import json
 import re
 import shutil
+import types
 
 import numpy as np
 import pytest
@@ -234,10 +235,15 @@ def test_a_run_resumes_from_its_units_json_alone(quick_reward_cause, tmp_path, m
     assert [p.name for p in resumed.glob("*/seed_1/*/*")] == []  # nothing trained or saved
 
 
-def test_the_dqns_announced_are_the_dqns_trained(quick_reward_cause):
+def test_the_dqns_announced_are_the_dqns_trained(quick_reward_cause, tmp_path):
     from thesis_repro.experiments import exp_reward_cause
+    from thesis_repro.progress import Progress
     with open(str(quick_reward_cause / "metrics.json")) as handle:
         tables = json.load(handle)["generalisation"]
     trained = sum(len(row) - 1 for seeds in tables.values() for pairs in seeds.values()
                   for table in pairs.values() for row in table["mazes"])  # all but "layout"
-    assert trained == exp_reward_cause.dqn_count(exp_reward_cause.quick_config(), [1]) == 10
+    context = types.SimpleNamespace(config=exp_reward_cause.quick_config(),
+                                    out_dir=str(tmp_path), log=Progress())
+    planned = exp_reward_cause.setting_units(context, [1])
+    assert trained == sum(unit.dqns for unit in planned) == 10
+    assert list(tmp_path.iterdir()) == []  # planning the units writes nothing

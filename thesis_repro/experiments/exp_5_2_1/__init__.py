@@ -213,10 +213,18 @@ def train_setting(job, kinds=KINDS, build=new_model, watch=None):
     return setting_result(data, trained)
 
 
+MODEL_FOLDERS = ("data", "checkpoints", "predictions", "tensorboard")  # a SettingJob's out_dir
+
+
+def make_model_folders(folder):
+    """The subfolders a `SettingJob` writes into under its `out_dir`."""
+    for sub in MODEL_FOLDERS:
+        os.makedirs(os.path.join(folder, sub), exist_ok=True)
+
+
 def run(context):
     """Run every setting of `context.config` (or those of `context.only`) into `out_dir`."""
-    for sub in ("data", "checkpoints", "predictions", "tensorboard"):
-        os.makedirs(os.path.join(context.out_dir, sub), exist_ok=True)
+    make_model_folders(context.out_dir)
     jobs = [SettingJob(regime=regime, layout_name=layout_name, config=context.config,
                        seed=context.seed, out_dir=context.out_dir, log=context.log)
             for regime in REGIMES for layout_name in context.config.layouts]

@@ -81,8 +81,7 @@ def model_jobs(context, model_dir):
 
 def run(context):
     config, model_dir = context.config, os.path.join(context.out_dir, MODELS)
-    for sub in ("data", "checkpoints", "predictions", "tensorboard"):
-        os.makedirs(os.path.join(model_dir, sub), exist_ok=True)
+    exp_5_2_1.make_model_folders(model_dir)
     context.log("output-layer ablation: output layers %s, seed %d, %d worker(s)" % (
         OUTPUT_INIT, context.seed, context.workers))
     models = units.run_units(context, model_jobs(context, model_dir))

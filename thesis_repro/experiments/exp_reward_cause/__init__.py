@@ -154,13 +154,6 @@ class GradientProbe(object):
         return {"reward_gradient_norms": self.norms}
 
 
-def _folder(context, label):
-    folder = os.path.join(context.out_dir, label)
-    for sub in ("data", "checkpoints", "predictions", "tensorboard"):
-        os.makedirs(os.path.join(folder, sub), exist_ok=True)
-    return folder
-
-
 @dataclasses.dataclass(frozen=True)
 class SettingUnit:
     """A unit: one condition, seed and random-maze setting. It trains the setting's models
@@ -189,6 +182,7 @@ class SettingUnit:
 
     def __call__(self):
         started = time.time()
+        exp_5_2_1.make_model_folders(self.models.setting.out_dir)
         result = {"models": self.models()}
         trained = time.time()
         result["unseen_rows"] = [row for job in self.dqn_jobs() for row in job()]
@@ -221,7 +215,7 @@ def setting_units(context, seeds):
             for name in config.layouts_of(label):
                 setting = exp_5_2_1.SettingJob(
                     regime=REGIME, layout_name=name, config=models, seed=s,
-                    out_dir=_folder(context, _label(label, s)), log=context.log)
+                    out_dir=os.path.join(context.out_dir, _label(label, s)), log=context.log)
                 epochs = tuple(sorted(set(config.gradient_epochs) | {setting.epochs}))
                 jobs.append(SettingUnit(
                     label=_label(label, s), models=ModelsJob(
@@ -231,15 +225,6 @@ def setting_units(context, seeds):
                     if name in config.planning.layouts else (),
                     log=context.log))
     return jobs
-
-
-def dqn_count(config, seeds):
-    """The DQNs of the run: each condition's agents on every unseen maze of its settings
-    that 5.2.2 plans in (`SettingUnit.dqns`), for every seed."""
-    planning = config.planning
-    return len(seeds) * planning.unseen_layouts * sum(
-        len(condition.agents) * len(set(planning.layouts) & set(config.layouts_of(label)))
-        for label, condition in config.conditions.items())
 
 
 def _by_label(finished, read, key):
@@ -257,11 +242,12 @@ def _by_label(finished, read, key):
 def run(context):
     config = context.config
     seeds = seeding.seeds_of(config.seed_count, context.seed)
+    jobs = setting_units(context, seeds)
     context.log("reward-cause study: %s x %d seeds, %d worker(s); each unit trains one "
                 "setting's models, then plans its DQNs in them (%d DQNs in all)" % (
                     "/".join(config.conditions), len(seeds), context.workers,
-                    dqn_count(config, seeds)))
-    finished = units.run_units(context, setting_units(context, seeds))
+                    sum(unit.dqns for unit in jobs)))
+    finished = units.run_units(context, jobs)
     rows = _by_label(finished, lambda result: result["unseen_rows"] or None,
                      key=lambda setting: setting.layout_name)  # 5.2.2's pair: a Fig 5.5 maze
     metrics = {  # 5.2.1's scores per setting, 5.2.2's table per pair
