@@ -206,7 +206,7 @@ def test_the_rerun_comparison_reads_each_kind_of_number_by_its_own_rule(tmp_path
 
 
 # The READMEs whose claims sections hold only the ledger's numbers (or quoted ones).
-CHECKED_READMES = ("5.2.1", "5.2.2", "5.2.3", "5.2.4", "E", "E_authors")
+CHECKED_READMES = ("5.2.1", "5.2.2", "5.2.3", "5.2.4", "E", "E_authors", "reward_cause")
 CLAIMS_SECTION = "## The thesis's claims against these numbers"
 QUOTED = "Quoted from elsewhere:"  # a line of the claims section listing such numbers
 ITEM = r"[A-F]?\d+(?:\.\d+)*[a-z]?(?:/[a-z])?"

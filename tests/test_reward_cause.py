@@ -247,3 +247,13 @@ def test_the_dqns_announced_are_the_dqns_trained(quick_reward_cause, tmp_path):
     planned = exp_reward_cause.setting_units(context, [1])
     assert trained == sum(unit.dqns for unit in planned) == 10
     assert list(tmp_path.iterdir()) == []  # planning the units writes nothing
+
+
+def test_the_gradient_count_table_counts_variables_with_a_gradient_in_every_and_some_gnn():
+    from thesis_repro.experiments.exp_reward_cause import summary
+    norms = {"a": {"0": {"min": 0.0, "max": 0.0}, "1": {"min": 0.5, "max": 2.0}},
+             "b": {"0": {"min": 0.0, "max": 1e-9}, "1": {"min": 1e-3, "max": 1e-3}},
+             OUTPUT_BIAS: {"0": {"min": 1.0, "max": 1.0}, "1": {"min": 0.1, "max": 0.2}}}
+    table = summary._gradient_count_table({"zeros": {"epochs": ["0", "1"], "norms": norms}})
+    assert table[0].startswith("| condition | variables | non-zero gradient, epoch 0 ")
+    assert table[2] == "| zeros | 3 | 1 / 2 | 3 / 3 |"

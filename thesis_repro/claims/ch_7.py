@@ -167,7 +167,7 @@ CLAIMS = [
           "reward_cause",
           "supported in the seeds where the GNN transition model planning with the NN's reward "
           "model succeeds on more unseen 5x5 two-room mazes than the GNN model itself",
-          reward_is_the_cause, by_seeds, "reward_cause/README.md"),
+          reward_is_the_cause, by_seeds, src.README_REWARD_CAUSE),
     Claim("7g", "7.1", "RQ1", "the GNN showed to perform better as a transition model than the "
           "NN transition model", "5.2.1",
           "supported in the seeds where the GNN's test transition MSE is below the NN's on both "

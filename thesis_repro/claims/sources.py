@@ -30,6 +30,7 @@ README_5_2_1 = "5.2.1/README.md#the-thesiss-claims-against-these-numbers"
 README_5_2_2 = "5.2.2/README.md#the-thesiss-claims-against-these-numbers"
 README_5_2_3 = "5.2.3/README.md#the-thesiss-claims-against-these-numbers"
 README_5_2_4 = "5.2.4/README.md#the-thesiss-claims-against-these-numbers"
+README_REWARD_CAUSE = "reward_cause/README.md#the-thesiss-claims-against-these-numbers"
 
 
 # A number of the seed summary of 5.2.1 -> where the seed-1 run's metrics.json holds it.

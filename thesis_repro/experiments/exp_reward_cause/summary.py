@@ -203,6 +203,21 @@ def _mechanism_table(mechanism):
                                      for e in epochs], rows)
 
 
+def _gradient_count_table(mechanism):
+    """Per condition and probe epoch: how many variables of the GNN reward model have a
+    non-zero gradient in every GNN, and in some GNN."""
+    rows = []
+    for label in in_order(mechanism):
+        entry = mechanism[label]
+        rows.append([label, str(len(entry["norms"]))] + [
+            "%d / %d" % (sum(per[e]["min"] > 0 for per in entry["norms"].values()),
+                         sum(per[e]["max"] > 0 for per in entry["norms"].values()))
+            for e in entry["epochs"]])
+    epochs = next(iter(mechanism.values()))["epochs"] if mechanism else []
+    return plots.markdown_table(["condition", "variables"] + [
+        "non-zero gradient, epoch %s (in every GNN / in some GNN)" % e for e in epochs], rows)
+
+
 def _per_seed_table(metrics):
     """The compared numbers, one row per (number, setting or pair, side), one column a seed."""
     sides = []
@@ -225,6 +240,7 @@ def write(out_dir):
              "Mean over seeds [95% bootstrap interval] (min-max).", "",
              "## The mechanism: gradient norms of Eq 4.2 on the GNN reward model", ""]
     lines += _mechanism_table(metrics["mechanism"])
+    lines += [""] + _gradient_count_table(metrics["mechanism"])
     lines += ["", "## The models (5.2.1's numbers, test set)", ""]
     lines += _model_table(metrics["over_seeds"])
     lines += ["", "## The DQNs on the unseen mazes (5.2.2's table)", ""]
