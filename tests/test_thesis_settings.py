@@ -1,7 +1,7 @@
 """Tier 2: the cheapest units of each stored experiment, rerun at thesis settings with the
 stored seed, against the committed `results/<id>/` (not the quick numbers).
 
-Units, about five and a half minutes in all:
+Units, about seven minutes in all:
 - 5.2.1 `fixed_3x3_no_rooms` and `fixed_3x3_2_rooms`: Tables 5.1 and 5.2 as they stand (60
   episodes, 100 epochs, H = 128), GNN and NN. They cover the data, both model kinds,
   training, checkpoints and every score 5.2.1 reports, in 45 s; the random-maze and 5x5
@@ -19,6 +19,13 @@ Units, about five and a half minutes in all:
   model only where the machine rounds like the one that made the results (below); across
   machines 100 epochs of Adam on a converged contrastive loss carry rounding anywhere, and
   no cross-machine rule for latent models has been measured.
+- reward_cause `global_reads_agent/seed_1/random_3x3_2_rooms`, one GNN of 300 epochs
+  with its gradient probe and no DQNs (90 s): the matched initialisers with every
+  output layer drawn, the reward variant whose f_global reads the agent's node, and the
+  probe at epochs 0, 1, 10 and 300, against the unit's numbers in the committed
+  metrics.json. Its probe at initialisation is compared on any machine (no training has
+  rounded anything yet); the whole unit where the machine rounds like the one that made
+  the results, as for the latent models.
 - E `cswm`, its first epoch of 100 (about a minute and a half with its 50,000 samples):
   the 2D shapes data, K = 5 slots, per-object actions and C-SWM's loss at batch 1024,
   against the stored `curves.json` in the same way.
@@ -255,3 +262,45 @@ def test_the_first_epoch_of_an_e_model_matches_the_committed_curves(tmp_path):
     job = exp_appendix_e.VariantJob(variant="cswm", config=short, seed=1,
                                     **_job_folders(tmp_path))
     check_first_epochs("E", "cswm", exp_appendix_e.train_and_score(job)["curves"], E_EPOCHS)
+
+
+REWARD_UNIT = ("global_reads_agent", "seed_1", "random_3x3_2_rooms")  # GNN only, no DQNs
+
+
+@pytest.fixture(scope="module")
+def reward_fresh(tmp_path_factory):
+    """reward_cause's `REWARD_UNIT` at thesis settings, run by the driver: its numbers,
+    and the committed ones, `{key: value}` under `models/<condition>/<seed>/<setting>/`."""
+    root = tmp_path_factory.mktemp("reward_cause")
+    assert run_experiments.main(["--experiment", "reward_cause", "--only",
+                                 "/".join(REWARD_UNIT), "--out", str(root)]) == 0
+    prefix = "/".join(("models",) + REWARD_UNIT) + "/"
+    fresh, stored = ({k: v for k, v in read_leaves(path).items() if k.startswith(prefix)}
+                     for path in (os.path.join(str(root), "reward_cause", "metrics.json"),
+                                  os.path.join(STORED, "reward_cause", "metrics.json")))
+    assert len(fresh) > 50 and fresh.keys() == stored.keys()
+    return fresh, stored
+
+
+def check_reward_unit(fresh, stored, what):
+    wrong = mismatches(fresh, stored, Bitwise())
+    assert not wrong, "experiment reward_cause, unit %s, %s: %d numbers differ from the " \
+        "committed results (%s): %s; regenerate them with: %s" % (
+            "/".join(REWARD_UNIT), what, len(wrong), Bitwise.name, wrong[:5],
+            COMMAND % "reward_cause")
+
+
+def test_a_reward_cause_units_probe_at_initialisation_matches_the_committed_one(
+        reward_fresh):
+    at_start = [{k: v for k, v in numbers.items() if "/reward_gradient_norms/0/" in k}
+                for numbers in reward_fresh]
+    assert len(at_start[0]) == 24  # every variable of the GNN reward model
+    check_reward_unit(*at_start, what="gradient norms at initialisation")
+
+
+def test_a_whole_reward_cause_unit_matches_the_committed_results(reward_fresh):
+    from thesis_repro.models import numerics
+    if _stored_fingerprint("reward_cause") != numerics.fingerprint():
+        pytest.skip("this machine rounds unlike the one that made results/reward_cause; "
+                    "only the probe at initialisation is compared here")
+    check_reward_unit(*reward_fresh, what="metrics.json")
