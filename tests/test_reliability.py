@@ -98,9 +98,19 @@ def _processes_of_group(group):
     return alive
 
 
+def _command_line(pid):
+    """The process's command line, or '' once it has ended (it may end between the listing
+    of the group and this read: a driver's short-lived child such as `git`)."""
+    try:
+        with open("/proc/%d/cmdline" % pid) as handle:
+            return handle.read()
+    except OSError:
+        return ""
+
+
 def _workers_of(parent):
     return [pid for pid in _processes_of_group(parent) if pid != parent and "spawn_main"
-            in open("/proc/%d/cmdline" % pid).read()]
+            in _command_line(pid)]
 
 
 def test_no_worker_outlives_a_driver_killed_with_sigkill_or_writes_after_it(tmp_path):
