@@ -81,10 +81,15 @@ def _stored_fingerprint(experiment):
         return json.load(handle).get("numerics_fingerprint")
 
 
+def _rounds_alike(experiment):
+    """Whether this machine's numerics fingerprint is the stored run's."""
+    from thesis_repro.models import numerics
+    return _stored_fingerprint(experiment) == numerics.fingerprint()
+
+
 def tolerance_for(experiment):
     """`Bitwise` where this machine rounds like the stored run's, else `CROSS_MACHINE`."""
-    from thesis_repro.models import numerics
-    if _stored_fingerprint(experiment) == numerics.fingerprint():
+    if _rounds_alike(experiment):
         return Bitwise(), FILES[experiment]
     return CROSS_MACHINE, ("metrics.json",)
 
@@ -185,15 +190,21 @@ def _job_folders(tmp_path):
     return dict(out_dir=str(tmp_path), resume_dir=str(tmp_path / "resume"), log=Progress())
 
 
+def check_unit_bitwise(experiment, unit, what, fresh, stored):
+    """One unit's `{key: number}` against the committed ones, by `Bitwise`."""
+    wrong = mismatches(fresh, stored, Bitwise())
+    assert not wrong, "experiment %s, unit %s, %s: %d numbers differ from the committed " \
+        "results (%s): %s; regenerate them with: %s" % (
+            experiment, unit, what, len(wrong), Bitwise.name, wrong[:5], COMMAND % experiment)
+
+
 def check_first_epochs(experiment, unit, curves, epochs):
     """A latent model's curves of its first `epochs` against the committed `curves.json`."""
     with open(os.path.join(STORED, experiment, "curves.json")) as handle:
         stored = {unit: {term: values[:epochs] for term, values in
                          json.load(handle)[unit].items()}}
-    wrong = mismatches(dict(leaves({unit: curves})), dict(leaves(stored)), Bitwise())
-    assert not wrong, "experiment %s, unit %s, first %d epochs of curves.json differ from " \
-        "the committed results (%s): %s; regenerate them with: %s" % (
-            experiment, unit, epochs, Bitwise.name, wrong[:5], COMMAND % experiment)
+    check_unit_bitwise(experiment, unit, "first %d epochs of curves.json" % epochs,
+                       dict(leaves({unit: curves})), dict(leaves(stored)))
 
 
 LATENT_UNIT = "seed_1/nn"  # the cheapest 5.2.3 model and the 5.2.4 DQN that plans in it
@@ -237,8 +248,7 @@ def test_the_first_epochs_of_a_5_2_3_model_match_the_committed_curves(latent_fre
 @pytest.mark.parametrize("experiment", ["5.2.3", "5.2.4"])
 def test_a_whole_latent_model_and_its_dqn_match_the_committed_results(latent_fresh,
                                                                       experiment):
-    from thesis_repro.models import numerics
-    if _stored_fingerprint(experiment) != numerics.fingerprint():
+    if not _rounds_alike(experiment):
         pytest.skip("this machine rounds unlike the one that made results/%s; 100 epochs "
                     "of Adam on a converged contrastive loss carry rounding anywhere, so "
                     "only the first epochs are compared here" % experiment)
@@ -246,11 +256,7 @@ def test_a_whole_latent_model_and_its_dqn_match_the_committed_results(latent_fre
         stored = _of_unit(read_leaves(os.path.join(STORED, experiment, name)))
         fresh = _of_unit(dict(leaves(data)))
         assert len(fresh) > 10 and fresh.keys() == stored.keys(), name
-        wrong = mismatches(fresh, stored, Bitwise())
-        assert not wrong, "experiment %s, unit %s, %s: %d numbers differ from the " \
-            "committed results (%s): %s; regenerate them with: %s" % (
-                experiment, LATENT_UNIT, name, len(wrong), Bitwise.name, wrong[:5],
-                COMMAND % experiment)
+        check_unit_bitwise(experiment, LATENT_UNIT, name, fresh, stored)
 
 
 def test_the_first_epoch_of_an_e_model_matches_the_committed_curves(tmp_path):
@@ -282,25 +288,17 @@ def reward_fresh(tmp_path_factory):
     return fresh, stored
 
 
-def check_reward_unit(fresh, stored, what):
-    wrong = mismatches(fresh, stored, Bitwise())
-    assert not wrong, "experiment reward_cause, unit %s, %s: %d numbers differ from the " \
-        "committed results (%s): %s; regenerate them with: %s" % (
-            "/".join(REWARD_UNIT), what, len(wrong), Bitwise.name, wrong[:5],
-            COMMAND % "reward_cause")
-
-
 def test_a_reward_cause_units_probe_at_initialisation_matches_the_committed_one(
         reward_fresh):
     at_start = [{k: v for k, v in numbers.items() if "/reward_gradient_norms/0/" in k}
                 for numbers in reward_fresh]
     assert len(at_start[0]) == 24  # every variable of the GNN reward model
-    check_reward_unit(*at_start, what="gradient norms at initialisation")
+    check_unit_bitwise("reward_cause", "/".join(REWARD_UNIT),
+                       "gradient norms at initialisation", *at_start)
 
 
 def test_a_whole_reward_cause_unit_matches_the_committed_results(reward_fresh):
-    from thesis_repro.models import numerics
-    if _stored_fingerprint("reward_cause") != numerics.fingerprint():
+    if not _rounds_alike("reward_cause"):
         pytest.skip("this machine rounds unlike the one that made results/reward_cause; "
                     "only the probe at initialisation is compared here")
-    check_reward_unit(*reward_fresh, what="metrics.json")
+    check_unit_bitwise("reward_cause", "/".join(REWARD_UNIT), "metrics.json", *reward_fresh)

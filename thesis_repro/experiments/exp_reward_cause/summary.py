@@ -186,6 +186,11 @@ def _unseen_table(over):
                                 + [n for n, _ in UNSEEN_ROWS], rows)
 
 
+def _probe_epochs(mechanism):
+    """The probe epochs of the table columns (every condition has the same)."""
+    return next(iter(mechanism.values()))["epochs"] if mechanism else []
+
+
 def _mechanism_table(mechanism):
     rows = []
     for label in in_order(mechanism):
@@ -196,7 +201,7 @@ def _mechanism_table(mechanism):
         rows.append([label, "%d of %d" % (entry["prediction_holds"], entry["gnns"]),
                      "%.3g" % max(others)] + [
             "%.3g" % bias[e]["median"] for e in entry["epochs"]])
-    epochs = next(iter(mechanism.values()))["epochs"] if mechanism else []
+    epochs = _probe_epochs(mechanism)
     return plots.markdown_table(
         ["condition", "GNNs with every gradient but f_global's output bias exactly 0",
          "largest such gradient"] + ["output-bias gradient, epoch %s (median)" % e
@@ -213,7 +218,7 @@ def _gradient_count_table(mechanism):
             "%d / %d" % (sum(per[e]["min"] > 0 for per in entry["norms"].values()),
                          sum(per[e]["max"] > 0 for per in entry["norms"].values()))
             for e in entry["epochs"]])
-    epochs = next(iter(mechanism.values()))["epochs"] if mechanism else []
+    epochs = _probe_epochs(mechanism)
     return plots.markdown_table(["condition", "variables"] + [
         "non-zero gradient, epoch %s (in every GNN / in some GNN)" % e for e in epochs], rows)
 
