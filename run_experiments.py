@@ -21,12 +21,16 @@ import sys
 import threading
 import time
 
+from thesis_repro import portable_numerics  # no TF: it must be chosen before TF loads
 from thesis_repro.configs import EPISODE_END, EPISODE_ENDS  # plain dataclasses: no TF, no gym
+from thesis_repro.experiments import IMPLEMENTED, PLANS_IN_LEARNED_WORLDS  # nor does this
 
+REPOSITORY = os.path.dirname(os.path.abspath(__file__))  # the default folders live here
 DEFAULT_OUT = "results"
 # Quick runs go to a scratch folder that git ignores; the regression tests' reference in
 # results/quick/ is rewritten only by `make quick-reference`, which names it with --out.
 QUICK_OUT = os.path.join("runs", "quick")
+SCRATCH = "runs"  # where advice sends a run that makes missing inputs (git ignores it)
 ONLY_OUT = "only"  # --only writes under <results>/only/ unless --out says otherwise
 EXIT_INTERRUPTED = 130  # Ctrl-C (128 + SIGINT), as shells report it
 EXIT_TERMINATED = 143  # SIGTERM (128 + SIGTERM)
@@ -47,9 +51,11 @@ def parse_args(argv):
     parser = Parser(prog="run_experiments.py", description=__doc__,
                     formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--experiment", required=True,
-                        help="thesis experiment id: 5.2.1, a prefix such as 5.2, or all")
+                        help="experiment id: %s; a prefix such as 5.2, or all" % ", ".join(
+                            IMPLEMENTED))
     parser.add_argument("--quick", action="store_true",
-                        help="tiny sizes (about a minute); default --out is %s" % QUICK_OUT)
+                        help="tiny sizes (about a minute); default --out is <repository>/%s"
+                             % QUICK_OUT)
     parser.add_argument("--seed", type=int, default=None,
                         help="run seed, a non-negative integer (default 1, the thesis's seed(1))")
     parser.add_argument("--seeds", default=None,
@@ -59,16 +65,17 @@ def parse_args(argv):
                              "summary over the finished seeds in <results>/seeds/; an "
                              "interrupted sweep goes on at its first unfinished seed")
     parser.add_argument("--out", default=None,
-                        help="folder under which <id>/ is written (default %s)" % DEFAULT_OUT)
+                        help="folder under which <id>/ is written (default <repository>/%s, "
+                             "wherever the driver is started from)" % DEFAULT_OUT)
     parser.add_argument("--inputs", default=None,
                         help="folder holding the finished results an experiment reads "
                              "(5.2.2 reads <inputs>/5.2.1; default: --out)")
     parser.add_argument("--only", default=None,
                         help="comma-separated units of one experiment to run (a 5.2.1 setting "
-                             "such as fixed_3x3_2_rooms, a 5.2.2 maze such as 3x3_2_rooms, a "
-                             "5.2.3 model such as seed_1/gnn); "
-                             "writes metrics, no figures; default --out is <results>/%s"
-                             % ONLY_OUT)
+                             "such as fixed_3x3_2_rooms, a 5.2.3 model such as seed_1/gnn, an "
+                             "E variant such as cswm; a wrong name is answered with the "
+                             "experiment's list); writes metrics, no figures; default --out "
+                             "is <results>/%s" % ONLY_OUT)
     parser.add_argument("--overwrite", action="store_true",
                         help="replace existing results (only once the new run has finished)")
     parser.add_argument("--no-resume", action="store_true",
@@ -77,7 +84,8 @@ def parse_args(argv):
                         help="processes that run units in parallel, 1 or more (default 1)")
     parser.add_argument("--episode-end", default=None, choices=EPISODE_ENDS,
                         help="what ends an imagined episode in a learned world, for the "
-                             "experiments that plan in one (5.2.2, 5.2.4, output_init): "
+                             "experiments that plan in one (%s): " % ", ".join(
+                                 PLANS_IN_LEARNED_WORLDS) +
                              "reward (the predicted reward), state (the imagined state "
                              "reaches the target) or true (the true grid, stepped alongside, "
                              "does); default %s" % EPISODE_END)
@@ -107,8 +115,27 @@ def parse_args(argv):
 
 
 def results_root(args):
-    """Where whole runs are written and, unless --inputs says otherwise, read."""
-    return args.out or (QUICK_OUT if args.quick else DEFAULT_OUT)
+    """Where whole runs are written and, unless --inputs says otherwise, read: `--out`, or
+    the mode's folder in the repository (wherever the driver is started from)."""
+    return args.out or os.path.join(REPOSITORY, QUICK_OUT if args.quick else DEFAULT_OUT)
+
+
+def input_remedy(args, seed):
+    """`remedy(needed)`: a command that runs as printed and makes the input `needed` of
+    this seed and mode, in a scratch folder of the repository (never results/), or the
+    `--inputs` that names such a run made before."""
+    from thesis_repro.experiments.common import run_records
+    folder = os.path.join(REPOSITORY, QUICK_OUT if args.quick else SCRATCH, "seed_%d" % seed)
+
+    def remedy(needed):
+        target = os.path.join(folder, needed)
+        if run_records.input_mismatch(needed, target, seed, args.quick) is None:
+            return "pass --inputs %s" % folder
+        return "run: python %s --experiment %s --seed %d%s --out %s%s, then pass --inputs " \
+            "%s" % (os.path.join(REPOSITORY, "run_experiments.py"), needed, seed,
+                    " --quick" if args.quick else "", folder,
+                    " --overwrite" if os.path.exists(target) else "", folder)
+    return remedy
 
 
 def output_root(args):
@@ -144,7 +171,8 @@ def input_folders(args, module, made_now, targets, seed):
             continue
         inputs[needed] = os.path.join(args.inputs or results_root(args), needed)
         if not args.plot_only:
-            run_records.check_input_run(needed, inputs[needed], seed, args.quick)
+            run_records.check_input_run(needed, inputs[needed], seed, args.quick,
+                                        input_remedy(args, seed))
     return inputs
 
 
@@ -152,7 +180,7 @@ def run_config(module, args):
     """The experiment's `Config` at thesis settings, or its quick sizes, with the
     `--episode-end` reading if it plans in learned worlds."""
     config = module.quick_config() if args.quick else module.Config()
-    if args.episode_end is not None and hasattr(module, "with_episode_end"):
+    if args.episode_end is not None and module.EXPERIMENT_ID in PLANS_IN_LEARNED_WORLDS:
         config = module.with_episode_end(config, args.episode_end)
     return config
 
@@ -160,12 +188,14 @@ def run_config(module, args):
 def check_episode_end(args, modules):
     """Refuse `--episode-end` when none of the chosen experiments plans in a learned world."""
     from thesis_repro.experiments import common
-    if args.episode_end is None or any(hasattr(m, "with_episode_end") for m in modules):
+    if args.episode_end is None or any(m.EXPERIMENT_ID in PLANS_IN_LEARNED_WORLDS
+                                       for m in modules):
         return
     raise common.UsageError(
-        "--episode-end applies to the experiments that plan in learned worlds (5.2.2, "
-        "5.2.4, output_init, output_init_latent, reward_cause, or a prefix or all that "
-        "holds one); %s has none" % ", ".join(m.EXPERIMENT_ID for m in modules))
+        "--episode-end applies to the experiments that plan in learned worlds (%s, or a "
+        "prefix or all that holds one); %s has none" % (", ".join(PLANS_IN_LEARNED_WORLDS),
+                                                        ", ".join(m.EXPERIMENT_ID
+                                                                  for m in modules)))
 
 
 def chosen_ids(args):
@@ -189,6 +219,8 @@ def plan(args, ids, skip_finished=False):
     from thesis_repro.experiments import common, load
     from thesis_repro.experiments.common import output_folders
     from thesis_repro.experiments.seeds import finished
+    from thesis_repro.progress import Progress
+    Progress()("loading the code of %s (TensorFlow, graph_nets, gym)" % ", ".join(ids))
     modules = {i: load(i) for i in ids}
     check_episode_end(args, modules.values())
     run_configs = {i: run_config(modules[i], args) for i in ids}
@@ -227,6 +259,12 @@ def manifest(context):
 def redraw(module, context):
     from thesis_repro.experiments import common
     from thesis_repro.experiments.common import json_files, output_folders
+    if not os.path.isfile(os.path.join(context.out_dir, "run.json")):
+        raise common.UsageError("--plot-only: no results here to redraw, %s holds no finished "
+                                "run of %s; run the experiment first, or name its folder with "
+                                "--out" % (context.out_dir, context.experiment_id))
+    context.log("redrawing the figures of %s from %s" % (context.experiment_id,
+                                                         context.out_dir))
     record = json_files.read_json(os.path.join(context.out_dir, "run.json"))
     if record.get("only"):
         raise common.UsageError("%s holds a partial run (--only %s) and has no figures to "
@@ -254,7 +292,10 @@ def execute(args, contexts):
             if not args.plot_only:  # a run that finished meanwhile has filled them
                 output_folders.check_target(context.out_dir, args.overwrite)
         run_records.git_revision()  # the revision of the code this run loaded,
-        numerics.fingerprint()  # and how this machine rounds, both asked before any work
+        if contexts and not args.plot_only:  # and how this machine rounds, before any work
+            contexts[0][1].log("measuring how this machine rounds (numerics fingerprints)")
+            numerics.fingerprint()
+            numerics.latent_fingerprint()
         for module, context in contexts:
             if args.plot_only:
                 redraw(module, context)
@@ -334,6 +375,12 @@ def sigterm_raises_terminated():
 
 def main(argv=None):
     parser, args = parse_args(sys.argv[1:] if argv is None else argv)
+    if args.quick:  # the quick reference's mode, on every CPU (README, "Reproducibility")
+        try:
+            portable_numerics.switch_on()
+        except RuntimeError as error:
+            parser.exit(2, "%s: error: --quick runs in the portable numerics mode; %s\n" % (
+                parser.prog, error))
     # Imported after parsing so that --help and bad options answer at once.
     from thesis_repro.experiments.common import UsageError
     try:

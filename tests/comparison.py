@@ -6,6 +6,7 @@ test_thesis_settings.py (thesis-setting units against results/<id>/).
 import json
 import math
 import re
+import warnings
 
 SKIPPED = ("seconds_per_epoch", "git_revisions")  # timings and code revisions are not results
 
@@ -47,13 +48,53 @@ class Bitwise(object):
         return fresh != stored
 
 
+class Within(object):
+    """Floats within rel `rel` or abs `absolute`, everything else (ints, flags, text) equal."""
+
+    def __init__(self, name, rel, absolute):
+        self.name, self.rel, self.absolute = name, rel, absolute
+
+    def differs(self, key, fresh, stored, stored_leaves):
+        del key, stored_leaves
+        if isinstance(stored, float) and is_number(fresh):
+            return not math.isclose(fresh, stored, rel_tol=self.rel, abs_tol=self.absolute)
+        return fresh != stored
+
+
+class RoundingNotice(UserWarning):
+    """What a regression test compared, and how, on a CPU that rounds unlike the one that
+    made the stored numbers (shown in pytest's warnings summary: never a silent pass)."""
+
+
+def notice(text):
+    warnings.warn(RoundingNotice(text))
+
+
+def _record(run_json):
+    with open(run_json) as handle:
+        return json.load(handle)
+
+
+def fingerprints(run_json):
+    """`(numerics_fingerprint, latent_numerics_fingerprint)` of a run record (None where it
+    predates the field)."""
+    record = _record(run_json)
+    return record.get("numerics_fingerprint"), record.get("latent_numerics_fingerprint")
+
+
+def vector_instructions(run_json):
+    """The CPU's vector instructions that a run record names, e.g. 'avx, avx2, fma'."""
+    return ", ".join(_record(run_json).get("cpu", {}).get("vector_instructions", ["unknown"]))
+
+
 class Rules(object):
     """Per-number rules: `(pattern, rule)` pairs, the first whose pattern matches the key.
 
     A rule is `('skip', why)`, `('exact',)`, `('rel', r)`, `('abs', a)`, or
     `('floor', f, r)`: equal if both values are at most f, else within rel r.
-    `('if', sibling, limit, rule)` applies `rule` only where the stored number at the
-    sibling key (same path, last part replaced) is below `limit`, and skips otherwise.
+    `('if', sibling, limit, rule[, otherwise])` applies `rule` only where the stored number
+    at the sibling key (same path, last part replaced) is below `limit`, and `otherwise`
+    (default: skip) where it is not.
     """
 
     def __init__(self, name, rules, default=("exact",)):
@@ -64,9 +105,12 @@ class Rules(object):
             if re.search(pattern, key):
                 while rule[0] == "if":
                     sibling = key.rsplit("/", 1)[0] + "/" + rule[1]
-                    if not stored_leaves.get(sibling, math.inf) < rule[2]:
+                    if stored_leaves.get(sibling, math.inf) < rule[2]:
+                        rule = rule[3]
+                    elif len(rule) > 4:
+                        rule = rule[4]
+                    else:
                         return ("skip", "its %s is not below %s" % (rule[1], rule[2]))
-                    rule = rule[3]
                 return rule
         return self.default
 

@@ -11,6 +11,14 @@ sys.path.insert(0, os.path.dirname(os.path.dirname(__file__)))  # run_experiment
 
 import pytest  # noqa: E402
 
+from thesis_repro import portable_numerics  # noqa: E402  (imports no TensorFlow)
+
+# Every test process (pytest-xdist's workers too) computes in the portable numerics mode,
+# the quick reference's: set before any test imports TensorFlow, inherited by the driver's
+# worker processes. Tier 2 runs its thesis-setting units in processes of the native mode
+# (tests/native.py), the committed results' mode.
+portable_numerics.switch_on()
+
 
 # The quick runs that build on no other quick run have a folder and an xdist group of their
 # own, so that either worker can build them; the others build on each other in one folder,

@@ -1,6 +1,7 @@
 """The driver: what a run writes, its figures, and how bad input is refused without leftovers."""
 import json
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -340,7 +341,17 @@ def test_overwriting_replaces_the_results_and_keeps_the_notes(tmp_path):
 
 def test_plot_only_needs_a_finished_run(capsys, tmp_path):
     err = refused(capsys, ["--experiment", "5.2.1", "--plot-only", "--out", str(tmp_path)])
-    assert "run.json is missing" in err
+    assert "no results here to redraw, %s holds no finished run of 5.2.1" % (
+        tmp_path / "5.2.1") in err
+
+
+def test_the_default_folders_are_the_repository_s_wherever_the_driver_starts(tmp_path,
+                                                                             monkeypatch):
+    monkeypatch.chdir(str(tmp_path))  # not ./runs/quick or ./results of this folder
+    _, args = run_experiments.parse_args(["--experiment", "5.2.1", "--quick"])
+    assert run_experiments.results_root(args) == os.path.join(ROOT, "runs", "quick")
+    _, args = run_experiments.parse_args(["--experiment", "5.2.1"])
+    assert run_experiments.results_root(args) == os.path.join(ROOT, "results")
 
 
 @pytest.mark.parametrize("damage, message", [
@@ -411,8 +422,11 @@ def test_5_2_2_without_the_models_of_5_2_1_is_refused(capsys, tmp_path):
 
 @pytest.mark.parametrize("options, message", [
     (["--quick", "--seed", "2"], "made with seed 1 at --quick, this run needs seed 2 at "
-                                 "--quick; run: python run_experiments.py --experiment "
-                                 "5.2.1 --seed 2 --quick"),
+                                 "--quick; run: python %s --experiment 5.2.1 --seed 2 --quick "
+                                 "--out %s, then pass --inputs %s" % (
+                                     os.path.join(ROOT, "run_experiments.py"),
+                                     os.path.join(ROOT, "runs", "quick", "seed_2"),
+                                     os.path.join(ROOT, "runs", "quick", "seed_2"))),
     ([], "made with seed 1 at --quick, this run needs seed 1 at thesis settings"),
 ])
 def test_5_2_2_refuses_models_of_another_seed_or_mode(capsys, tmp_path, quick_5_2_1, options,
@@ -421,6 +435,28 @@ def test_5_2_2_refuses_models_of_another_seed_or_mode(capsys, tmp_path, quick_5_
                             "--out", str(tmp_path)] + options)
     assert message in err
     assert os.listdir(str(tmp_path)) == []
+    command = err.split("run: python ", 1)[1].split(", then pass", 1)[0].split()
+    assert command[0] == os.path.join(ROOT, "run_experiments.py")
+    out = command[command.index("--out") + 1]
+    assert not out.startswith(os.path.join(ROOT, "results"))  # never the committed results
+    _, suggested = run_experiments.parse_args(command[1:])
+    assert run_experiments.plan(suggested, ["5.2.1"])  # refused nowhere: it runs as printed
+
+
+def test_advice_names_a_fitting_run_made_before_instead_of_a_command(capsys, tmp_path,
+                                                                     quick_5_2_1, monkeypatch):
+    monkeypatch.setattr(run_experiments, "REPOSITORY", str(tmp_path))
+    made = tmp_path / "runs" / "quick" / "seed_1"
+    made.mkdir(parents=True)
+    shutil.copytree(str(quick_5_2_1), str(made / "5.2.1"))
+    record = json.loads((made / "5.2.1" / "run.json").read_text())
+    (tmp_path / "other").mkdir()
+    shutil.copytree(str(quick_5_2_1), str(tmp_path / "other" / "5.2.1"))
+    (tmp_path / "other" / "5.2.1" / "run.json").write_text(json.dumps(dict(record, seed=3)))
+    err = refused(capsys, ["--experiment", "5.2.2", "--quick", "--inputs",
+                            str(tmp_path / "other"), "--out", str(tmp_path / "out")])
+    assert err.rstrip().endswith("made with seed 3 at --quick, this run needs seed 1 at "
+                                 "--quick; pass --inputs %s" % made)
 
 
 @pytest.mark.parametrize("damage, message", [
@@ -491,7 +527,7 @@ def test_an_interrupted_run_resumes_with_the_numbers_of_an_uninterrupted_one(
     captured = capsys.readouterr()
     assert captured.err.strip().splitlines() == [
         "run_experiments.py: interrupted; the results folders are as they were before this run"]
-    assert "1 finished units kept in" in captured.out
+    assert "1 finished unit kept in" in captured.out
     assert len(_staging(tmp_path)) == 1 and not (tmp_path / "5.2.1").exists()
     monkeypatch.setattr(exp_5_2_1, "train_setting", train)
     assert run_experiments.main(TWO_UNITS + ["--out", str(tmp_path)]) == 0
@@ -567,7 +603,7 @@ def test_sigterm_ends_in_one_line_and_a_kill_leaves_a_folder_the_next_run_remove
     assert len(_staging(tmp_path)) == 1
     process = _driver(TWO_UNITS + ["--out", str(tmp_path), "--seed", "3"])
     lines = _wait_for_a_unit(process)  # another seed: the seed-1 folder cannot be resumed
-    assert lines.count("left by an interrupted run with other settings (1 finished units)") == 1
+    assert lines.count("left by an interrupted run with other settings (1 finished unit)") == 1
     process.kill()  # SIGKILL: nothing runs, the staging folder stays behind
     process.communicate(timeout=60)
     assert len(_staging(tmp_path)) == 1
@@ -576,3 +612,14 @@ def test_sigterm_ends_in_one_line_and_a_kill_leaves_a_folder_the_next_run_remove
     assert "resuming the interrupted run" in out and "1 of 2 units already finished" in out
     assert _staging(tmp_path) == []
     assert _json(tmp_path / "5.2.1" / "run.json")["seed"] == 3
+
+
+def test_help_lists_every_experiment_and_those_that_take_episode_end(capsys):
+    from thesis_repro.experiments import PLANS_IN_LEARNED_WORLDS
+    assert set(PLANS_IN_LEARNED_WORLDS) == {i for i in IMPLEMENTED
+                                            if hasattr(load(i), "with_episode_end")}
+    with pytest.raises(SystemExit):
+        run_experiments.parse_args(["--help"])
+    text = " ".join(capsys.readouterr().out.split())
+    assert "experiment id: %s;" % ", ".join(IMPLEMENTED) in text
+    assert "plan in one (%s)" % ", ".join(PLANS_IN_LEARNED_WORLDS) in text

@@ -190,6 +190,18 @@ class _Interrupt(Exception):
     pass
 
 
+def _stop_at_epoch(model, epoch, monkeypatch):
+    """Make `model.fit` raise `_Interrupt` as it begins its epoch `epoch`, as a kill would."""
+    epoch_of, calls = model.train_epoch, []
+
+    def stopping(data, rng):
+        calls.append(1)
+        if len(calls) == epoch:
+            raise _Interrupt()
+        return epoch_of(data, rng)
+    monkeypatch.setattr(model, "train_epoch", stopping)
+
+
 @pytest.mark.parametrize("kind", ["gnn", "nn"])
 def test_training_resumed_after_an_epoch_ends_as_an_uninterrupted_run(kind, buffer, tmp_path,
                                                                       monkeypatch):
@@ -199,16 +211,7 @@ def test_training_resumed_after_an_epoch_ends_as_an_uninterrupted_run(kind, buff
     whole.close()
     resume = tmp_path / "resume"
     first = _model(kind, seed=3)
-    epoch_of = first.train_epoch
-    calls = []
-
-    def stop_in_the_third_epoch(data, rng):
-        calls.append(1)
-        if len(calls) == 3:
-            raise _Interrupt()
-        return epoch_of(data, rng)
-
-    monkeypatch.setattr(first, "train_epoch", stop_in_the_third_epoch)
+    _stop_at_epoch(first, 3, monkeypatch)
     with pytest.raises(_Interrupt):
         first.fit(buffer, 4, seed=5, best_dir=str(tmp_path / "parts"), resume_dir=str(resume))
     first.close()
@@ -224,3 +227,30 @@ def test_training_resumed_after_an_epoch_ends_as_an_uninterrupted_run(kind, buff
     np.testing.assert_array_equal(second.encode(buffer["states"]), expected_latents)
     assert not resume.exists()
     second.close()
+
+
+@pytest.mark.parametrize("damage", ["history", "checkpoint"])
+def test_a_damaged_epoch_state_is_one_line_and_training_starts_again(damage, buffer, tmp_path,
+                                                                    monkeypatch):
+    whole = _model("nn", seed=3)
+    expected = whole.fit(buffer, 2, seed=5, best_dir=str(tmp_path / "whole"))
+    whole.close()
+    resume, first = tmp_path / "resume", _model("nn", seed=3)
+    _stop_at_epoch(first, 2, monkeypatch)
+    with pytest.raises(_Interrupt):
+        first.fit(buffer, 2, seed=5, best_dir=str(tmp_path / "parts"), resume_dir=str(resume))
+    first.close()
+    cut = resume / "epoch_1" / ("history.json" if damage == "history"
+                                else "model.ckpt.data-00000-of-00001")
+    cut.write_bytes(cut.read_bytes()[:len(cut.read_bytes()) // 2])  # a file cut short
+    said = []
+    second = _model("nn", seed=3)  # the same initial weights: the run starts over
+    again = second.fit(buffer, 2, seed=5, best_dir=str(tmp_path / "parts"),
+                       resume_dir=str(resume), log=said.append)
+    second.close()
+    damaged = [line for line in said if "cannot be read" in line]
+    assert len(damaged) == 1 and str(resume / "epoch_1") in damaged[0]
+    assert "starting again from the first epoch" in damaged[0]
+    for history in (expected, again):
+        del history["seconds"]
+    assert again == expected

@@ -130,6 +130,24 @@ def test_no_worker_outlives_a_driver_killed_with_sigkill_or_writes_after_it(tmp_
     assert newest < killed + 0.5  # and none wrote after it
 
 
+def test_a_worker_killed_mid_unit_ends_the_run_in_one_line_that_names_the_unit(tmp_path):
+    # As the out-of-memory killer would: one worker of two gets SIGKILL inside its unit.
+    driver = _driver(["--experiment", "5.2.3", "--quick", "--workers", "2", "--out",
+                      str(tmp_path)], start_new_session=True)
+    _wait_for(lambda: len(_workers_of(driver.pid)) == 2, 60, "two workers")
+    for line in driver.stdout:
+        if " epoch 1/" in line:  # a worker is inside its unit
+            break
+    os.kill(_workers_of(driver.pid)[0], signal.SIGKILL)
+    out, err = driver.communicate(timeout=120)  # before the mend: never returned
+    assert driver.returncode == 2, err
+    assert "Traceback" not in err and len(err.strip().splitlines()) == 1, err
+    assert "a worker process died" in err and "while it ran unit seed_" in err
+    assert "run the same command again to resume" in err
+    assert _processes_of_group(driver.pid) == []  # the other worker stopped too
+    assert [p for p in os.listdir(str(tmp_path)) if p.startswith(".staging-5.2.3-")]
+
+
 # ---------------------------------------------------------------------------- --plot-only
 
 def test_a_killed_redraw_leaves_a_copy_that_the_next_command_removes(copy_results, quick_E):
@@ -196,6 +214,38 @@ def test_a_redraw_on_a_read_only_or_full_file_system_changes_nothing(capsys, mou
     assert os.listdir(str(point)) == ["E"]  # no copy, and the lock went with the run
 
 
+# ---------------------------------------------------------------------- damaged unit files
+
+TWO_UNITS = ["--experiment", "5.2.1", "--quick", "--only", "fixed_3x3_no_rooms,fixed_3x3_2_rooms"]
+
+
+@pytest.mark.parametrize("again", [[], ["--no-resume"], ["--overwrite"], ["--seed", "2"]])
+def test_a_damaged_unit_file_is_set_aside_and_never_blocks_a_later_run(capfd, tmp_path,
+                                                                       monkeypatch, again):
+    from thesis_repro.experiments import exp_5_2_1
+    train, trained = exp_5_2_1.train_setting, []
+
+    def stop_at_the_second(job, *args, **kwargs):
+        trained.append(job.name)
+        if len(trained) == 2:
+            raise KeyboardInterrupt()
+        return train(job, *args, **kwargs)
+    with monkeypatch.context() as patch:
+        patch.setattr(exp_5_2_1, "train_setting", stop_at_the_second)
+        assert run_experiments.main(TWO_UNITS + ["--out", str(tmp_path)]) == 130
+    units = [p for p in tmp_path.glob(".staging-5.2.1-*/.units/*.json")
+             if p.name != "manifest.json"]
+    assert len(units) == 1
+    units[0].write_text(units[0].read_text()[:40])  # cut short, as by a kill mid-write
+    capfd.readouterr()
+    assert run_experiments.main(TWO_UNITS + again + ["--out", str(tmp_path)]) == 0
+    out, err = capfd.readouterr()
+    assert "Traceback" not in err and "cannot read" not in err, err
+    assert out.count("set aside the unit file %s, which cannot be read" % units[0]) == 1
+    assert json.loads((tmp_path / "5.2.1" / "run.json").read_text())["only"] == TWO_UNITS[-1]\
+        .split(",")
+
+
 # ---------------------------------------------------------------------------- full disk
 
 def test_a_full_disk_during_a_checkpoint_is_one_line_and_keeps_the_finished_units(
@@ -220,7 +270,7 @@ def test_a_full_disk_during_a_checkpoint_is_one_line_and_keeps_the_finished_unit
     assert "the disk is full" in err and "fixed_3x3_2_rooms" in err
     staging = [p for p in os.listdir(str(tmp_path)) if p.startswith(".staging-5.2.1-")]
     assert len(staging) == 1 and staging[0] in err
-    assert "1 finished units kept in" in out
+    assert "1 finished unit kept in" in out
     units = os.listdir(str(tmp_path / staging[0] / ".units"))
     assert sorted(u for u in units if u.endswith(".json")) == [
         "fixed_3x3_no_rooms.json", "manifest.json"]

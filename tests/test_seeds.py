@@ -6,6 +6,7 @@ import os
 import pytest
 
 import run_experiments
+from comparison import Bitwise, leaves, mismatches
 from thesis_repro.experiments import common, exp_5_2_1, exp_5_2_2, exp_output_init, seeds
 from thesis_repro.experiments.common.json_files import to_jsonable, write_json
 
@@ -147,7 +148,8 @@ def test_the_ablation_changes_the_models_and_nothing_else(quick_output_init):
     for pair, table in baseline.items():  # the same unseen mazes, the same true-maze DQNs
         ours = ablation["generalisation"][pair]["mazes"]
         assert [m["layout"] for m in ours] == [m["layout"] for m in table["mazes"]]
-        assert [m["true"] for m in ours] == [m["true"] for m in table["mazes"]]
+        assert mismatches(dict(leaves([m["true"] for m in ours])),  # as tier 1 compares
+                          dict(leaves([m["true"] for m in table["mazes"]])), Bitwise()) == []
     models = _json(os.path.join(QUICK, "5.2.1", "metrics.json"))
     for setting, kinds in ablation["models"].items():  # other models: other scores
         for kind, scores in kinds.items():

@@ -35,6 +35,10 @@ REGISTRY = {
     "claims": "thesis_repro.claims.experiment",  # the ledger of Ch 6-7's claims: last
 }
 IMPLEMENTED = tuple(REGISTRY)
+# The experiments that plan in a learned world, so take `--episode-end` (each module has
+# `with_episode_end`; tests/test_driver.py checks that this list names exactly those).
+PLANS_IN_LEARNED_WORLDS = ("5.2.2", "5.2.4", "output_init", "output_init_latent",
+                           "reward_cause")
 
 
 def load(experiment_id):

@@ -46,6 +46,19 @@ def check_fits(path, variables):
                                              len(wanted)))
 
 
+def check_readable(path, variables):
+    """`check_fits`, then read every stored tensor: a `CheckpointError` for data cut short
+    or damaged, before anything is restored."""
+    check_fits(path, variables)
+    try:
+        reader = tf.train.load_checkpoint(path)
+        for name in reader.get_variable_to_shape_map():
+            reader.get_tensor(name)
+    except (tf.errors.OpError, ValueError, RuntimeError) as error:
+        raise CheckpointError("cannot read the checkpoint %s (damaged data: %s); rerun the "
+                              "experiment that wrote it" % (path, error.__class__.__name__))
+
+
 def restore_checked(saver, session, variables, directory):
     """`saver.restore` from `directory/model.ckpt` after `check_fits`, with clear errors."""
     path = os.path.join(directory, CHECKPOINT_NAME)

@@ -20,7 +20,8 @@ import tensorflow as tf
 
 from thesis_repro import seeding
 from thesis_repro.models import make_models
-from thesis_repro.models.checkpoints import Checkpointed, restore_checked
+from thesis_repro.models.checkpoints import (CHECKPOINT_NAME, Checkpointed, check_readable,
+                                             restore_checked)
 from thesis_repro.models.contrastive import contrastive_terms
 from thesis_repro.models.distinct import (distinct_batch, distinct_batch_placeholders,
                                           feed_of)
@@ -181,7 +182,7 @@ class LatentWorldModel(Checkpointed):
         Returns the per-epoch mean of each term, seconds per epoch and the best epoch;
         the model is left at the best epoch's weights.
         """
-        history = self._resumed(resume_dir) or dict(
+        history = self._resumed(resume_dir, log) or dict(
             {term: [] for term in self.terms}, seconds=[], best_epoch=None)
         started, done = time.time(), len(history["total"])
         logged = started
@@ -241,14 +242,29 @@ class LatentWorldModel(Checkpointed):
         for older in _epoch_states(resume_dir)[:-1]:
             shutil.rmtree(os.path.join(resume_dir, EPOCH_STATE % older))
 
-    def _resumed(self, resume_dir):
-        """The history of an interrupted `fit` in `resume_dir`, its state restored; or None."""
+    def _resumed(self, resume_dir, log=None):
+        """The history of an interrupted `fit` in `resume_dir`, its state restored; or None.
+
+        A kept state that cannot be read (a damaged disk, a file cut short) is said in one
+        line and removed, and training starts from its first epoch: it is checked whole
+        before anything is restored, so the model is still at its initial weights.
+        """
         epochs = _epoch_states(resume_dir) if resume_dir is not None else []
         if not epochs:
             return None
         state = os.path.join(resume_dir, EPOCH_STATE % epochs[-1])
-        with open(os.path.join(state, RESUME_STATE)) as handle:
-            history = json.load(handle)
+        try:
+            with open(os.path.join(state, RESUME_STATE)) as handle:
+                history = json.load(handle)
+            if len(history["total"]) != epochs[-1]:
+                raise ValueError("its history holds %d epochs" % len(history["total"]))
+            check_readable(os.path.join(state, CHECKPOINT_NAME), self.training_variables)
+        except (OSError, ValueError, KeyError, TypeError) as error:  # CheckpointError too
+            if log is not None:
+                log("the training state kept in %s cannot be read (%s); starting again from "
+                    "the first epoch" % (state, str(error).split(";")[0]))
+            shutil.rmtree(resume_dir, ignore_errors=True)
+            return None
         restore_checked(self.resume_saver, self.session, self.training_variables, state)
         return history
 

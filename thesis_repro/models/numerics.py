@@ -1,9 +1,17 @@
-"""How this machine rounds: a hash of a few training steps of a small GNN model.
+"""How this machine rounds: hashes of a few training steps of small models.
 
 TensorFlow's CPU kernels pick their instructions by the processor they run on, so two
 machines can train the same seed to numbers that differ in the last bits, and 100
-epochs later in the first. Run records store this fingerprint; results with equal
-fingerprints are expected to agree bit for bit (tests/test_thesis_settings.py).
+epochs later in the first. Run records store two fingerprints; results whose
+fingerprints are equal are expected to agree bit for bit (tests/test_thesis_settings.py,
+tests/test_regression.py):
+- `fingerprint()`: a GNN environment model (matrix products only), the given-state half;
+- `latent_fingerprint()`: a latent world model at Table 5.4's sizes on 50x50 images
+  (convolutions, batch norm, the encoder's and the NN transition's products), the pixel
+  half. In the portable
+  mode (`thesis_repro.portable_numerics`) the first is equal on an AVX2 and an AVX-512
+  CPU while the latent models still round apart (README, "Reproducibility"), so the
+  pixel half needs a fingerprint of its own.
 """
 import functools
 import hashlib
@@ -13,6 +21,12 @@ import numpy as np
 from thesis_repro.models.training import EnvironmentModel
 
 N_OBJECTS, NODE_DIM, NUM_ACTIONS, HIDDEN = 6, 2, 4, 32  # a small 5x5-maze-like GNN
+IMAGE_SHAPE, TILE, SAMPLES = (50, 50, 3), 10, 128  # Environment 2's observations (Sec 5.2.3)
+
+
+def _digest(arrays):
+    return hashlib.sha1(b"".join(np.ascontiguousarray(a).tobytes() for a in arrays)
+                        ).hexdigest()[:12]
 
 
 @functools.lru_cache(maxsize=None)
@@ -30,5 +44,25 @@ def fingerprint():
         model.train_epoch(data, 32, rng)
     outputs = model.predict(data["states"], data["actions"])
     model.close()
-    return hashlib.sha1(b"".join(np.ascontiguousarray(o).tobytes() for o in outputs)
-                        ).hexdigest()[:12]
+    return _digest(outputs)
+
+
+@functools.lru_cache(maxsize=None)
+def latent_fingerprint():
+    """12 hex digits: the slots of a latent NN world model (Table 5.4's sizes, no reward
+    model: the cheapest graph that holds the extractor) after one step on fixed random
+    images."""
+    import dataclasses
+    from thesis_repro.configs import LATENT
+    from thesis_repro.models.latent import LatentWorldModel
+    rng = np.random.RandomState(0)
+    images = rng.randint(0, 256, size=(SAMPLES,) + IMAGE_SHAPE).astype(np.uint8)
+    data = {"states": images, "next_states": np.roll(images, 1, axis=0),
+            "actions": rng.randint(NUM_ACTIONS, size=SAMPLES).astype(np.int32),
+            "rewards": -rng.randint(2, size=SAMPLES).astype(np.float32)}
+    model = LatentWorldModel("nn", IMAGE_SHAPE, NUM_ACTIONS, TILE, dataclasses.replace(
+        LATENT, distinct_rows=False, reward_model=False), seed=0)
+    losses = model.train_epoch(data, rng)
+    slots = model.encode(images)
+    model.close()
+    return _digest([slots, np.array([losses[t] for t in sorted(losses)])])

@@ -13,10 +13,11 @@ import time
 from thesis_repro.experiments.common import StoredFileError, UsageError, is_disk_full
 from thesis_repro.experiments.common.json_files import read_json, write_json
 from thesis_repro.experiments.common.units import (MANIFEST, UNITS, finished_units,
-                                                   partial_units)
+                                                   partial_units, unit_files)
 
 NOTES = "README.md"  # a results folder's hand-written notes, kept across reruns
 LOCK = ".%s.lock"  # beside results/<id>/: held by the one run that writes that folder
+DAMAGED = ".damaged"  # a unit file that cannot be read, set aside under this suffix
 
 
 def reason(error):
@@ -161,6 +162,8 @@ def _claim_staging(parent, base, manifest, resume, log):
         if os.path.isdir(os.path.join(stale, UNITS)) and lock is None:
             log("leaving %s alone: another run is writing it" % stale)
             continue
+        if lock is not None:
+            _set_aside_damaged(stale, log)
         kept = _kept_work(stale) if lock is not None else "0 finished units"
         if claimed is None and resume and lock is not None and _manifest_of(stale) == manifest:
             claimed = (stale, lock)
@@ -176,10 +179,23 @@ def _claim_staging(parent, base, manifest, resume, log):
     return claimed or _new_staging(parent, base, manifest)
 
 
+def _set_aside_damaged(staging, log):
+    """Rename every unit file of `staging` that cannot be read (a run killed as it wrote
+    it, a damaged disk) to `<name>.damaged`, said in one line each: its unit runs again."""
+    for path in unit_files(staging):
+        try:
+            read_json(path)
+        except StoredFileError:
+            os.replace(path, path + DAMAGED)
+            log("set aside the unit file %s, which cannot be read, as %s; its unit runs "
+                "again" % (path, os.path.basename(path) + DAMAGED))
+
+
 def _kept_work(staging):
     """What an interrupted run left in `staging`, in words."""
     units, partial = len(finished_units(staging)), partial_units(staging)
-    return "%d finished units%s" % (units, ", progress of %s" % ", ".join(partial)
+    return "%d finished unit%s%s" % (units, "" if units == 1 else "s",
+                                     ", progress of %s" % ", ".join(partial)
                                     if partial else "")
 
 

@@ -7,6 +7,7 @@ import time
 
 import pkg_resources
 
+from thesis_repro import portable_numerics
 from thesis_repro.experiments.common import InputError
 from thesis_repro.experiments.common.json_files import read_json, to_jsonable
 
@@ -64,12 +65,16 @@ def cpu():
 
 
 def run_record(experiment_id, config, seed, quick, **extra):
-    """Config, seed, mode, package versions, git revision and machine of a run."""
+    """Config, seed, mode, package versions, git revision and machine of a run: its CPU's
+    vector instructions, whether TF's products ran in the portable mode, and the numerics
+    fingerprints of both halves (runs with equal fingerprints round alike, bit for bit)."""
     from thesis_repro.models import numerics  # TF: imported late for the driver's quick errors
     return dict(extra, experiment=experiment_id, seed=seed, quick=quick,
                 config=to_jsonable(config), packages=package_versions(),
                 git_revision=git_revision(), platform=platform.platform(), cpu=cpu(),
+                portable_numerics=portable_numerics.is_on(),
                 numerics_fingerprint=numerics.fingerprint(),
+                latent_numerics_fingerprint=numerics.latent_fingerprint(),
                 finished=time.strftime("%Y-%m-%dT%H:%M:%S%z"))
 
 
@@ -83,21 +88,26 @@ def input_provenance(context):
     return provenance
 
 
-def check_input_run(needed, folder, seed, quick):
-    """Refuse an input run that is missing, partial, or of another seed or mode."""
+def input_mismatch(needed, folder, seed, quick):
+    """Why `folder` (e.g. results/5.2.1) cannot be this run's input `needed`, in words; None
+    if it can: a finished whole run of the same seed and mode."""
     record_path = os.path.join(folder, "run.json")
     if not os.path.isfile(record_path):
-        raise InputError("this experiment needs the results of %s in %s; run --experiment %s "
-                         "first with the same --out (or --inputs) and --quick" % (
-                             needed, folder, needed))
+        return "this experiment needs the results of %s in %s, which holds none" % (needed,
+                                                                                     folder)
     record = read_json(record_path)
     mode = "--quick" if quick else "thesis settings"
     made = (record.get("seed"), "--quick" if record.get("quick") else "thesis settings")
-    if made != (seed, mode) or record.get("only"):
-        raise InputError(
-            "the %s results in %s were made with seed %s at %s%s, this run needs seed %d at "
-            "%s; run: python run_experiments.py --experiment %s --seed %d%s --out %s" % (
-                needed, folder, made[0], made[1],
-                " for the units %s only" % ", ".join(record["only"]) if record.get("only")
-                else "", seed, mode, needed, seed, " --quick" if quick else "",
-                os.path.dirname(os.path.abspath(folder))))
+    if made == (seed, mode) and not record.get("only"):
+        return None
+    return "the %s results in %s were made with seed %s at %s%s, this run needs seed %d at " \
+        "%s" % (needed, folder, made[0], made[1], " for the units %s only" % ", ".join(
+            record["only"]) if record.get("only") else "", seed, mode)
+
+
+def check_input_run(needed, folder, seed, quick, remedy):
+    """Refuse an input run that is missing, partial, or of another seed or mode, with
+    `remedy(needed)`: what to run or pass instead (the driver's advice)."""
+    mismatch = input_mismatch(needed, folder, seed, quick)
+    if mismatch is not None:
+        raise InputError("%s; %s" % (mismatch, remedy(needed)))

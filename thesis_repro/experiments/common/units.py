@@ -6,6 +6,8 @@ import functools
 import glob
 import multiprocessing
 import os
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from concurrent.futures.process import BrokenProcessPool
 import signal
 import time
 from typing import Any, Mapping, Tuple
@@ -24,9 +26,14 @@ def _unit_path(out_dir, name):
     return os.path.join(out_dir, UNITS, name.replace("/", "--") + ".json")
 
 
-def finished_units(out_dir):
-    return [read_json(p) for p in sorted(glob.glob(os.path.join(out_dir, UNITS, "*.json")))
+def unit_files(out_dir):
+    """The paths of the finished units' JSON files in a staging folder."""
+    return [p for p in sorted(glob.glob(os.path.join(out_dir, UNITS, "*.json")))
             if os.path.basename(p) != MANIFEST]
+
+
+def finished_units(out_dir):
+    return [read_json(p) for p in unit_files(out_dir)]
 
 
 def partial_dir(out_dir, name):
@@ -85,13 +92,40 @@ def useful_workers(asked, units):
 
 
 def _imap(function, jobs, workers):
-    """`function(job)` for every job, yielding as each finishes, on `workers` processes."""
-    if workers > 1:
-        with multiprocessing.get_context("spawn").Pool(
-                workers, initializer=_die_with, initargs=(os.getpid(),)) as pool:
-            yield from pool.imap_unordered(function, jobs, chunksize=1)
-    else:
+    """`function(job)` for every job, yielding as each finishes, on `workers` processes.
+
+    No more jobs are handed out than there are workers, so that a worker that dies (a
+    SIGKILL, the out-of-memory killer) is named by the units it may have been running:
+    the pool then reports itself broken (`BrokenProcessPool`), and the run ends in one
+    line with the finished units kept. On any end, the workers are stopped at once.
+    """
+    if workers == 1:
         yield from map(function, jobs)
+        return
+    pending, running = list(jobs), {}
+    executor = ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn"),
+                                   initializer=_die_with, initargs=(os.getpid(),))
+    try:
+        while pending or running:
+            while pending and len(running) < workers:
+                job = pending.pop(0)
+                running[executor.submit(function, job)] = job
+            done, _ = wait(running, return_when=FIRST_COMPLETED)
+            for future in done:
+                try:
+                    result = future.result()
+                except BrokenProcessPool:
+                    raise UsageError(
+                        "a worker process died (killed from outside, e.g. by the "
+                        "out-of-memory killer) while it ran %s; the finished units are "
+                        "kept: run the same command again to resume" % " or ".join(
+                            "unit %s" % job.name for job in running.values()))
+                del running[future]
+                yield result
+    finally:
+        for process in list((executor._processes or {}).values()):  # Ctrl-C, an error, the end
+            process.terminate()
+        executor.shutdown(wait=True)
 
 
 @dataclasses.dataclass(frozen=True)
