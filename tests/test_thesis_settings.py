@@ -31,9 +31,10 @@ Units, about seven minutes in all:
   against the stored `curves.json` in the same way.
 
 Where the units are computed. The test processes compute in the portable numerics mode
-(tier 1's); the committed results were made in the native one, so every unit here runs
-in a child process of the native mode (tests/native.py), whose two numerics fingerprints
-the tier reads from what it returns.
+(tier 1's); each committed result was made in the mode its `run.json` names (so far all
+in the native one), so every unit here runs in a child process of that mode
+(tests/stored_mode.py, `portable_of`), whose two numerics fingerprints the tier reads from
+what it returns.
 
 Tolerance. Where the fresh units' fingerprints equal those of the stored `run.json`
 (`rounds_alike`; the latent one is compared where the record holds it), every stored
@@ -42,7 +43,8 @@ in tier 1 (`comparison.Bitwise`). On a machine that rounds otherwise (another CP
 AVX-512 one rounds unlike the AVX2 ones that made the results), 100 epochs of Adam
 amplify the last bits where a loss has converged to noise, and a contrastive loss
 carries them into the first digits within two epochs. There the tier compares:
-- what rounding cannot move: every committed 5.2.1 checkpoint evaluated on its data
+- what rounding cannot move yet: the first two epochs of 5.2.1's curves (`FIRST_EPOCHS`),
+  on every machine; every committed 5.2.1 checkpoint evaluated on its data
   regenerated now, against the committed test-set and Fig 5.5 maze scores
   (`EVALUATION`: float32 noise below an MSE of 1e-8, other MSEs within rel 1e-3, every
   other score within rel 1e-4), on every machine;
@@ -72,7 +74,7 @@ import re
 
 import pytest
 
-import native
+import stored_mode
 from comparison import Bitwise, Rules, Within, fingerprints, leaves, mismatches, notice, read_leaves
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
@@ -97,6 +99,12 @@ CROSS_MACHINE = Rules("across machines (tests/test_thesis_settings.py)", [
 EVALUATION = Rules("a checkpoint's evaluation (tests/test_thesis_settings.py)", [
     (r"/mse(_agent|_static)?$", ("floor", 1e-8, 1e-3)),
 ], default=("rel", 1e-4))
+
+
+def portable_of(experiment):
+    """Whether the committed `results/<experiment>/` was made in the portable mode."""
+    with open(os.path.join(STORED, experiment, "run.json")) as handle:
+        return bool(json.load(handle).get("portable_numerics", False))
 
 
 def _stored_fingerprints(experiment):
@@ -131,12 +139,13 @@ class Fresh:
 
 @pytest.fixture(scope="module")
 def fresh(tmp_path_factory):
-    """The units of `UNITS`, run by the driver at thesis settings (seed 1), natively."""
+    """The units of `UNITS`, run by the driver at thesis settings (seed 1), each in its
+    committed results' mode."""
     root = tmp_path_factory.mktemp("thesis_settings")
-    native.driver(["--experiment", "5.2.1", "--only", UNITS["5.2.1"], "--workers", "2",
-                   "--out", str(root)])
-    native.driver(["--experiment", "5.2.2", "--only", UNITS["5.2.2"], "--inputs", STORED,
-                   "--out", str(root)])
+    stored_mode.driver(["--experiment", "5.2.1", "--only", UNITS["5.2.1"], "--workers", "2",
+                        "--out", str(root)], portable_of("5.2.1"))
+    stored_mode.driver(["--experiment", "5.2.2", "--only", UNITS["5.2.2"], "--inputs", STORED,
+                        "--out", str(root)], portable_of("5.2.2"))
     return Fresh(root=str(root), fingerprints=fingerprints(str(root / "5.2.2" / "run.json")))
 
 
@@ -157,6 +166,28 @@ def check(experiment, fresh, stored_root=STORED):
 @pytest.mark.parametrize("experiment", sorted(UNITS))
 def test_thesis_setting_units_match_the_committed_results(fresh, experiment):
     check(experiment, fresh)
+
+
+# Measured against another rounding (the committed run, here): 5.2.1's curves first move
+# beyond tier 1's tolerance at the fifth epoch, when rounding has grown through Adam.
+FIRST_EPOCHS = 2
+
+
+def _first_epochs(path):
+    with open(path) as handle:
+        curves = json.load(handle)
+    return dict(leaves({unit: {kind: {term: values[:FIRST_EPOCHS] for term, values in
+                                      terms.items()} for kind, terms in kinds.items()}
+                        for unit, kinds in curves.items()}))
+
+
+def test_the_first_epochs_of_5_2_1_units_match_the_committed_curves_on_any_machine(fresh):
+    ours = _first_epochs(os.path.join(fresh.root, "5.2.1", "curves.json"))
+    stored = {k: v for k, v in _first_epochs(os.path.join(STORED, "5.2.1", "curves.json")
+                                             ).items() if k.split("/")[0] in UNITS["5.2.1"]}
+    assert len(ours) == 2 * 2 * 4 * FIRST_EPOCHS  # settings, kinds, curves, epochs
+    check_unit_bitwise("5.2.1", UNITS["5.2.1"], "first %d epochs of curves.json" % FIRST_EPOCHS,
+                       ours, stored)
 
 
 def test_the_tier_fails_when_a_committed_number_is_changed(fresh, tmp_path):
@@ -312,15 +343,17 @@ def check_first_epochs(experiment, unit, curves, epochs):
 @pytest.fixture(scope="module")
 def latent_fresh(tmp_path_factory):
     """5.2.3's `LATENT_UNIT` at thesis settings, run by the driver, and 5.2.4's DQN
-    planning in that fresh model, natively: `{experiment: {file: its data}}` and the
+    planning in that fresh model, in their committed mode: `{experiment: {file: its data}}`
+    and the
     fingerprints."""
     root = tmp_path_factory.mktemp("latent")
-    native.driver(["--experiment", "5.2.3", "--only", LATENT_UNIT, "--out", str(root)])
+    stored_mode.driver(["--experiment", "5.2.3", "--only", LATENT_UNIT, "--out", str(root)],
+                       portable_of("5.2.3"))
     fresh = {"5.2.3": {}}
     for name in ("metrics.json", "curves.json"):
         with open(os.path.join(str(root), "5.2.3", name)) as handle:
             fresh["5.2.3"][name] = json.load(handle)
-    planned = native.call("latent_dqn", str(root), LATENT_UNIT)
+    planned = stored_mode.call("latent_dqn", portable_of("5.2.4"), str(root), LATENT_UNIT)
     fresh["5.2.4"] = {name: {LATENT_UNIT: planned[part]} for name, part in (
         ("metrics.json", "scores"), ("histories.json", "history"), ("maps.json", "maps"))}
     return fresh, fingerprints(os.path.join(str(root), "5.2.3", "run.json"))
@@ -374,7 +407,8 @@ E_ACROSS_MACHINES = Within("across machines, E's first epoch: rel 2e-3", rel=2e-
 
 
 def test_the_first_epoch_of_an_e_model_matches_the_committed_curves(tmp_path):
-    result = native.call("e_first_epochs", str(tmp_path), "cswm", E_EPOCHS)
+    result = stored_mode.call("e_first_epochs", portable_of("E"), str(tmp_path), "cswm",
+                              E_EPOCHS)
     prints, tolerance = tuple(result["fingerprints"]), Bitwise()
     if not rounds_alike("E", prints):
         tolerance = E_ACROSS_MACHINES
@@ -394,12 +428,13 @@ REWARD_UNIT = ("global_reads_agent", "seed_1", "random_3x3_2_rooms")  # GNN only
 
 @pytest.fixture(scope="module")
 def reward_fresh(tmp_path_factory):
-    """reward_cause's `REWARD_UNIT` at thesis settings, run by the driver natively: its
+    """reward_cause's `REWARD_UNIT` at thesis settings, run by the driver in its committed
+    mode: its
     numbers and the committed ones, `{key: value}` under `models/<condition>/<seed>/
     <setting>/`, and the fingerprints."""
     root = tmp_path_factory.mktemp("reward_cause")
-    native.driver(["--experiment", "reward_cause", "--only", "/".join(REWARD_UNIT),
-                   "--out", str(root)])
+    stored_mode.driver(["--experiment", "reward_cause", "--only", "/".join(REWARD_UNIT),
+                        "--out", str(root)], portable_of("reward_cause"))
     prefix = "/".join(("models",) + REWARD_UNIT) + "/"
     ours, stored = ({k: v for k, v in read_leaves(path).items() if k.startswith(prefix)}
                     for path in (os.path.join(str(root), "reward_cause", "metrics.json"),
@@ -424,6 +459,18 @@ def test_a_whole_reward_cause_unit_matches_the_committed_results(reward_fresh):
                     "(fingerprints %s here, %s stored); only the probe at initialisation "
                     "is compared" % (prints, _stored_fingerprints("reward_cause")))
     check_unit_bitwise("reward_cause", "/".join(REWARD_UNIT), "metrics.json", ours, stored)
+
+
+def test_a_unit_runs_in_the_mode_its_committed_record_names(tmp_path, monkeypatch):
+    from thesis_repro import portable_numerics
+    assert stored_mode.environment(True)[portable_numerics.VARIABLE] == "0"
+    assert portable_numerics.VARIABLE not in stored_mode.environment(False)
+    assert not any(portable_of(e) for e in ("5.2.1", "5.2.2", "5.2.3", "E"))  # made natively
+    (tmp_path / "E").mkdir()
+    monkeypatch.setattr(__import__("test_thesis_settings"), "STORED", str(tmp_path))
+    for portable in (True, False):
+        (tmp_path / "E" / "run.json").write_text(json.dumps({"portable_numerics": portable}))
+        assert portable_of("E") is portable
 
 
 def test_across_machines_e_s_first_epoch_admits_rounding_and_nothing_else():

@@ -1,12 +1,14 @@
-"""Tier 2's thesis-setting units, computed in processes of the native numerics mode.
+"""Tier 2's thesis-setting units, computed in processes of the committed results' mode.
 
-The test processes compute in the portable mode (conftest), the quick reference's; the
-committed thesis-setting results were made in the native mode (TF's default kernels), so
-tier 2 reruns their units in child processes without `portable_numerics.VARIABLE`:
+The test processes compute in the portable numerics mode (conftest), the quick
+reference's; a committed thesis-setting result was made in the mode its `run.json` names
+(`portable_numerics`; the native mode, TF's default, where the record predates the
+field: every result committed so far), so tier 2 reruns its units in child processes of
+that mode:
 
-  driver(argv)           `run_experiments.py argv` in the native mode
-  call(task, *args)      one of `TASKS` below, run as `python tests/native.py task out args`,
-                         its JSON result read back
+  driver(argv, portable)      `run_experiments.py argv` in that mode
+  call(task, portable, *args) one of `TASKS` below, run as `python tests/stored_mode.py
+                              task out args`, its JSON result read back
 
 A driver run records the child's two numerics fingerprints in its `run.json`, a task
 that writes none returns them (`fingerprints`): they decide whether a result may be
@@ -21,26 +23,35 @@ import tempfile
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 
-def _run(argv):
+def environment(portable):
+    """This process's environment in the portable mode, or in the native one."""
     from thesis_repro import portable_numerics
+    env = portable_numerics.native_environment()
+    if portable:
+        env[portable_numerics.VARIABLE] = "0"
+    return env
+
+
+def _run(argv, portable):
     done = subprocess.run([sys.executable] + argv, cwd=ROOT, stdout=subprocess.PIPE,
                           stderr=subprocess.STDOUT, universal_newlines=True,
-                          env=portable_numerics.native_environment())
+                          env=environment(portable))
     assert done.returncode == 0, "%s failed (%d):\n%s" % (" ".join(argv), done.returncode,
                                                           done.stdout[-3000:])
     return done.stdout
 
 
-def driver(argv):
-    """The driver's output of `argv`, run in the native mode."""
-    return _run([os.path.join(ROOT, "run_experiments.py")] + list(argv))
+def driver(argv, portable):
+    """The driver's output of `argv`, run in the portable mode or the native one."""
+    return _run([os.path.join(ROOT, "run_experiments.py")] + list(argv), portable)
 
 
-def call(task, *args):
-    """`TASKS[task](*args)` in a native-mode process: its JSON result."""
+def call(task, portable, *args):
+    """`TASKS[task](*args)` in a process of the portable mode or the native one: its JSON
+    result."""
     with tempfile.TemporaryDirectory() as scratch:
         out = os.path.join(scratch, "result.json")
-        _run([os.path.abspath(__file__), task, out] + [str(a) for a in args])
+        _run([os.path.abspath(__file__), task, out] + [str(a) for a in args], portable)
         with open(out) as handle:
             return json.load(handle)
 
