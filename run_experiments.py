@@ -23,7 +23,8 @@ import time
 
 from thesis_repro import portable_numerics  # no TF: it must be chosen before TF loads
 from thesis_repro.configs import EPISODE_END, EPISODE_ENDS  # plain dataclasses: no TF, no gym
-from thesis_repro.experiments import IMPLEMENTED, PLANS_IN_LEARNED_WORLDS  # nor does this
+from thesis_repro.experiments import (  # the registry's records: no TF either
+    EXPERIMENTS, IMPLEMENTED, PLANS_IN_LEARNED_WORLDS, SWEPT)
 
 REPOSITORY = os.path.dirname(os.path.abspath(__file__))  # the default folders live here
 DEFAULT_OUT = "results"
@@ -59,8 +60,8 @@ def parse_args(argv):
     parser.add_argument("--seed", type=int, default=None,
                         help="run seed, a non-negative integer (default 1, the thesis's seed(1))")
     parser.add_argument("--seeds", default=None,
-                        help="several run seeds, e.g. 1-5 or 1,3,5, for 5.2.1, 5.2.2 and "
-                             "output_init: each seed a whole run under "
+                        help="several run seeds, e.g. 1-5 or 1,3,5, for %s: each seed a "
+                             "whole run under " % ", ".join(SWEPT) +
                              "<results>/seeds/seed_<n>/, then the "
                              "summary over the finished seeds in <results>/seeds/; an "
                              "interrupted sweep goes on at its first unfinished seed")
@@ -71,11 +72,11 @@ def parse_args(argv):
                         help="folder holding the finished results an experiment reads "
                              "(5.2.2 reads <inputs>/5.2.1; default: --out)")
     parser.add_argument("--only", default=None,
-                        help="comma-separated units of one experiment to run (a 5.2.1 setting "
-                             "such as fixed_3x3_2_rooms, a 5.2.3 model such as seed_1/gnn, an "
-                             "E variant such as cswm; a wrong name is answered with the "
-                             "experiment's list); writes metrics, no figures; default --out "
-                             "is <results>/%s" % ONLY_OUT)
+                        help="comma-separated units of one experiment to run (%s; a wrong "
+                             "name is answered with the experiment's list); writes metrics, "
+                             "no figures; default --out is <results>/%s" % ("; ".join(
+                                 "%s: %s" % (e.id, e.unit) for e in EXPERIMENTS if e.unit),
+                                 ONLY_OUT))
     parser.add_argument("--overwrite", action="store_true",
                         help="replace existing results (only once the new run has finished)")
     parser.add_argument("--no-resume", action="store_true",
@@ -326,11 +327,11 @@ def sweep(args):
     """`--seeds`: each seed a whole run of its own, the summary after each one."""
     from thesis_repro.experiments import common, load, seeds
     from thesis_repro.progress import Progress, time_left
-    ids = [i for i in chosen_ids(args) if i in seeds.SWEPT]
+    ids = [i for i in chosen_ids(args) if i in SWEPT]
     if not ids:
         raise common.UsageError("--seeds runs the one-seed experiments %s (or a prefix such as "
                                 "5.2); %s runs its seeds itself or has one" % (
-                                    ", ".join(seeds.SWEPT), args.experiment))
+                                    ", ".join(SWEPT), args.experiment))
     root, log, started = results_root(args), Progress(), time.time()
     for count, seed in enumerate(args.seeds, start=1):
         seed_args = argparse.Namespace(**dict(vars(args), seed=seed, seeds=None,

@@ -23,7 +23,7 @@ sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 from thesis_repro import configs  # noqa: E402
 from thesis_repro.experiments.common import json_files, run_records  # noqa: E402
 from thesis_repro.envs import LAYOUTS  # noqa: E402
-from thesis_repro.experiments.exp_5_2_1 import make_buffers  # noqa: E402
+from thesis_repro.experiments.maze_training import make_buffers  # noqa: E402
 from thesis_repro.experiments.maze_models import new_model  # noqa: E402
 from thesis_repro.models import KINDS, layers, mlp  # noqa: E402
 

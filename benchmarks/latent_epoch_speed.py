@@ -21,7 +21,7 @@ import numpy as np
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 from thesis_repro import configs  # noqa: E402
 from thesis_repro.envs.minigrid import TILE, MiniGridMaze  # noqa: E402
-from thesis_repro.experiments import exp_5_2_3  # noqa: E402
+from thesis_repro.experiments import latent_training  # noqa: E402
 from thesis_repro.experiments.common import json_files, run_records  # noqa: E402
 from thesis_repro.models import KINDS  # noqa: E402
 from thesis_repro.models.distinct import distinct_batch  # noqa: E402
@@ -65,8 +65,8 @@ def time_kind(kind, env, data):
 
 def main():
     env = MiniGridMaze()
-    data = exp_5_2_3.make_buffer(env, exp_5_2_3.Config().train_episodes, configs.THESIS_SEED,
-                                 "train")
+    data = latent_training.make_buffer(env, latent_training.Config().train_episodes,
+                                       configs.THESIS_SEED, "train")
     counts = batch_counts(data, configs.LATENT.batch_size, np.random.RandomState(0))
     rows = {}
     for kind in KINDS:

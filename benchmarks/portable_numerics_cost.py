@@ -55,12 +55,12 @@ def unit_seconds(mode, experiment, unit):
 def e_epoch_seconds():
     """Seconds of Appendix E's second epoch (`cswm`, thesis settings), in this process."""
     from thesis_repro import seeding
-    from thesis_repro.experiments import exp_appendix_e
-    config = exp_appendix_e.Config()
-    job = exp_appendix_e.VariantJob(variant="cswm", config=config, seed=1, out_dir="",
+    from thesis_repro.experiments import shapes_training
+    config = shapes_training.Config()
+    job = shapes_training.VariantJob(variant="cswm", config=config, seed=1, out_dir="",
                                     resume_dir="", log=print)
-    train = exp_appendix_e.make_buffer(1, "train", config.train_episodes, config.train_steps)
-    model = exp_appendix_e.new_model(job)
+    train = shapes_training.make_buffer(1, "train", config.train_episodes, config.train_steps)
+    model = shapes_training.new_model(job)
     seconds = []
     for epoch in range(2):
         tick = time.perf_counter()

@@ -29,7 +29,7 @@ from thesis_repro import configs  # noqa: E402
 from thesis_repro.envs import LAYOUTS, Maze  # noqa: E402
 from thesis_repro.envs.experience import gather  # noqa: E402
 from thesis_repro.envs.shapes import TILE  # noqa: E402
-from thesis_repro.experiments import exp_appendix_e, maze_models  # noqa: E402
+from thesis_repro.experiments import maze_models, shapes_training  # noqa: E402
 from thesis_repro.experiments.common import json_files, run_records  # noqa: E402
 from thesis_repro.models import latent  # noqa: E402
 from thesis_repro.models.latent import LatentWorldModel  # noqa: E402
@@ -67,7 +67,7 @@ def e_step(threads=None):
     """Our Appendix E step at thesis settings on one batch of real shapes transitions;
     `threads`: threads per op instead of the project's session settings."""
     config = configs.SHAPES_LATENT
-    data = exp_appendix_e.make_buffer(seed=0, split="benchmark", episodes=11, steps=100)
+    data = shapes_training.make_buffer(seed=0, split="benchmark", episodes=11, steps=100)
     batch = np.arange(config.batch_size)
     with threads_per_op(threads) if threads else contextlib.nullcontext():
         model = LatentWorldModel("gnn", (50, 50, 3), num_actions=20, tile=TILE,

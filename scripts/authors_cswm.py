@@ -5,7 +5,7 @@ The thesis compares the training loss of the authors' released code with its TF/
 implementation on "the same training set of 500 episodes with 100 steps per episode". This
 runner exports our training buffer (seed 1: 500 episodes of 100 steps) and our evaluation
 episodes (10,000 of 10 steps) to the HDF5 layout their code reads
-(`exp_appendix_e.authors`), runs their `train.py` with the thesis's settings (Appendix E's
+(`experiments/authors_cswm.py`), runs their `train.py` with the thesis's settings (Appendix E's
 config: 100 epochs, `--encoder small`, K 5, D 2, H 512, batch 1024, lr 5e-4) and their
 `eval.py` at 1, 5 and 10 steps, encodes our plotted training samples with their model, and
 stores the per-epoch loss, the ranking and the slots' fit to the grid. Their eval.py prints
@@ -39,12 +39,12 @@ import numpy as np
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, ROOT)
 
-from thesis_repro.experiments import exp_appendix_e as E  # noqa: E402
+from thesis_repro.experiments import shapes_training as E  # noqa: E402
 from thesis_repro.experiments.common import output_folders  # noqa: E402
 from thesis_repro.experiments.common.json_files import read_json, write_json  # noqa: E402
 from thesis_repro.experiments.common.run_records import (  # noqa: E402
     git_revision, run_record, to_jsonable)
-from thesis_repro.experiments.exp_appendix_e import authors  # noqa: E402
+from thesis_repro.experiments import authors_cswm as authors  # noqa: E402
 from thesis_repro.progress import Progress, clock  # noqa: E402
 
 AUTHORS_REVISION = "e944b24bcaa42d9ee847f30163437a50f0237aa0"  # tkipf/c-swm, Jan 2020

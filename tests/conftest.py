@@ -132,16 +132,16 @@ def quick_sweep(quick_5_2_1):
     sweep finds a finished seed, so that only seed 2 trains (test_seeds checks that it
     does; tier 1 that the summary equals the uninterrupted sweep of the reference)."""
     import run_experiments
-    from thesis_repro.experiments import exp_5_2_1
+    from thesis_repro.experiments import maze_training
     seed_1 = quick_5_2_1.parent / "seeds" / "seed_1" / "5.2.1"
     shutil.copytree(str(quick_5_2_1), str(seed_1))
-    train, trained, printed = exp_5_2_1.train_setting, [], io.StringIO()
+    train, trained, printed = maze_training.train_setting, [], io.StringIO()
 
     def counted(job):
         trained.append(job.seed)
         return train(job)
     with pytest.MonkeyPatch.context() as patch, contextlib.redirect_stdout(printed):
-        patch.setattr(exp_5_2_1, "train_setting", counted)
+        patch.setattr(maze_training, "train_setting", counted)
         assert run_experiments.main(SWEEP + ["--out", str(quick_5_2_1.parent)]) == 0
     return SweepRun(folder=quick_5_2_1.parent / "seeds", printed=printed.getvalue(),
                     trained=tuple(trained))

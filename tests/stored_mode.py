@@ -65,31 +65,32 @@ def fingerprints():
 def latent_dqn(root, unit):
     """5.2.4's DQN of `unit` (e.g. 'seed_1/nn') planning in the 5.2.3 model of `root`
     (the driver takes only whole 5.2.3 runs as inputs): its scores, history and maps."""
-    from thesis_repro.experiments import exp_5_2_4
+    from thesis_repro.experiments import latent_planning
     from thesis_repro.experiments.latent_models import StoredLatentModels
     from thesis_repro.progress import Progress
     seed, kind = unit.split("/")
-    job = exp_5_2_4.AgentJob(kind=kind, seed=int(seed.split("_")[1]),
-                             config=exp_5_2_4.Config(),
-                             models=StoredLatentModels.read(os.path.join(root, "5.2.3")),
-                             out_dir=os.path.join(root, "5.2.4"), log=Progress())
-    return exp_5_2_4.plan_and_score(job)
+    job = latent_planning.AgentJob(
+        kind=kind, seed=int(seed.split("_")[1]), config=latent_planning.Config(),
+        models=StoredLatentModels.read(os.path.join(root, "5.2.3")),
+        out_dir=os.path.join(root, "5.2.4"), log=Progress())
+    return latent_planning.plan_and_score(job)
 
 
 def e_first_epochs(scratch, variant, epochs):
     """Appendix E's `variant` model at thesis settings for its first `epochs` epochs (the
     ranking and plots on a few samples): its curves."""
     import dataclasses
-    from thesis_repro.experiments import exp_appendix_e
+    from thesis_repro.experiments import shapes_training
     from thesis_repro.progress import Progress
-    config = exp_appendix_e.Config()
+    config = shapes_training.Config()
     short = dataclasses.replace(config, latent=dataclasses.replace(
         config.latent, epochs=int(epochs)), eval_episodes=20, plotted_samples=20)
     for sub in ("latents", "checkpoints", "tensorboard"):
         os.makedirs(os.path.join(scratch, sub), exist_ok=True)
-    job = exp_appendix_e.VariantJob(variant=variant, config=short, seed=1, out_dir=scratch,
-                                    resume_dir=os.path.join(scratch, "resume"), log=Progress())
-    return {"curves": exp_appendix_e.train_and_score(job)["curves"],
+    job = shapes_training.VariantJob(variant=variant, config=short, seed=1, out_dir=scratch,
+                                     resume_dir=os.path.join(scratch, "resume"),
+                                     log=Progress())
+    return {"curves": shapes_training.train_and_score(job)["curves"],
             "fingerprints": fingerprints()}
 
 

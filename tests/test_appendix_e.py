@@ -8,7 +8,7 @@ import tensorflow as tf
 import reference
 from thesis_repro import configs
 from thesis_repro.envs.shapes import TILE, Shapes
-from thesis_repro.experiments import exp_appendix_e
+from thesis_repro.experiments import shapes_training
 from thesis_repro.models.actions import node_actions
 from thesis_repro.models.latent import LatentWorldModel
 from thesis_repro.sessions import session_config
@@ -19,7 +19,7 @@ TINY = dataclasses.replace(configs.SHAPES_LATENT, hidden_size=16, extractor_chan
 
 @pytest.fixture(scope="module")
 def buffer():
-    return exp_appendix_e.make_buffer(seed=1, split="test", episodes=6, steps=10)
+    return shapes_training.make_buffer(seed=1, split="test", episodes=6, steps=10)
 
 
 def test_the_action_sits_on_the_moved_objects_slot():
@@ -93,13 +93,13 @@ class TrueDynamics(object):
 
 
 def test_k_step_ranking_compares_k_steps_of_the_model_with_the_observation_k_steps_later():
-    data = exp_appendix_e.make_buffer(seed=3, split="eval", episodes=40, steps=10)
-    perfect = exp_appendix_e.k_step_ranking(TrueDynamics(), data, 10, (1, 5, 10))
+    data = shapes_training.make_buffer(seed=3, split="eval", episodes=40, steps=10)
+    perfect = shapes_training.k_step_ranking(TrueDynamics(), data, 10, (1, 5, 10))
     assert all((r["hits_at_1"], r["mrr"], r["missed_episodes"], r[
         "hits_at_1_duplicates_as_hits"]) == (1.0, 1.0, [], 1.0) for r in perfect.values())
     # a model that never moves anything: the start state of the episode is often still the
     # nearest, less often the more steps have passed
-    still = exp_appendix_e.k_step_ranking(TrueDynamics(move=False), data, 10, (1, 10))
+    still = shapes_training.k_step_ranking(TrueDynamics(move=False), data, 10, (1, 10))
     assert still["10"]["hits_at_1"] < still["1"]["hits_at_1"]
     assert still["10"]["mrr"] < 1.0
     missed = still["10"]["missed_episodes"]
@@ -114,7 +114,7 @@ def test_slot_scores_on_hand_made_latents():
     latents[:, 0] = positions[:, 0] * [0.3, -0.2] + 1.0  # slot 0: an affine image of object 0
     latents[:, 1] = rng.normal(size=(400, 2))  # slot 1: noise
     latents[:, 2:] = (positions[:, 2:] ** 2).astype(float)  # a grid, not an affine one
-    scores = exp_appendix_e.slot_scores(latents, positions)
+    scores = shapes_training.slot_scores(latents, positions)
     assert scores[0]["object_position_affine_r2"] == pytest.approx(1.0)
     assert scores[0]["object_cell_variance_share"] == pytest.approx(1.0)
     assert scores[1]["object_cell_variance_share"] < 0.1
@@ -140,7 +140,7 @@ def test_duplicate_targets_are_found_from_positions_and_can_be_counted_as_hits()
     assert ranking.ranks(predictions, targets, same=states).tolist() == [1, 1, 1, 2, 1]
     assert ranking.summary(np.array([1, 2, 4])) == pytest.approx(
         {"hits_at_1": 1 / 3.0, "mrr": (1 + 0.5 + 0.25) / 3})
-    record = exp_appendix_e.ranked_record(predictions, targets, positions)
+    record = shapes_training.ranked_record(predictions, targets, positions)
     assert record["missed_episodes"] == [0, 3]
     assert record["missed_sharing_their_state"] == 1  # episode 0's miss; not episode 3's
     assert ranking.shared(states).tolist() == [True, False, True, False, False]

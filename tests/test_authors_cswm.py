@@ -1,5 +1,5 @@
 """Appendix E beside the C-SWM authors' code: our data in their HDF5 layout, their logs
-read back (exp_appendix_e.authors; the runner itself needs their repository)."""
+read back (experiments/authors_cswm.py; the runner itself needs their repository)."""
 import os
 import subprocess
 
@@ -7,8 +7,8 @@ import h5py
 import numpy as np
 import pytest
 
-from thesis_repro.experiments import exp_appendix_e as E
-from thesis_repro.experiments.exp_appendix_e import authors
+from thesis_repro.experiments import shapes_training as E
+from thesis_repro.experiments import authors_cswm as authors
 
 DATA = os.path.join(os.path.dirname(__file__), "data", "authors_cswm")
 

@@ -17,15 +17,14 @@ import tensorflow as tf
 
 import run_experiments
 from conftest import refused
-from thesis_repro.experiments import (IMPLEMENTED, REGISTRY, common, exp_5_2_1, load,
-                                      select)
+from thesis_repro.experiments import (IMPLEMENTED, RECORDS, REGISTRY, SWEPT, common,
+                                      exp_5_2_1, load, maze_training, select)
 from thesis_repro.experiments.common import output_folders, units
 from thesis_repro.experiments.exp_5_2_1 import figures as figures_5_2_1
 from thesis_repro.experiments.exp_5_2_2 import figures as figures_5_2_2
 from thesis_repro.experiments.exp_5_2_3 import figures as figures_5_2_3
 from thesis_repro.experiments.exp_5_2_4 import figures as figures_5_2_4
 from thesis_repro.experiments.exp_appendix_e import figures as figures_e
-from thesis_repro.experiments.seeds import SWEPT
 from thesis_repro.progress import Progress
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
@@ -247,6 +246,10 @@ def test_every_thesis_experiment_is_implemented_with_the_protocol_the_driver_cal
         assert module.EXPERIMENT_ID == experiment_id
         assert [name for name in protocol if not hasattr(module, name)] == []
         assert hasattr(module, "over_seeds") == (experiment_id in SWEPT)
+        record = RECORDS[experiment_id]  # what the driver reads of it, without loading it
+        assert module.__name__ == record.module and module.REQUIRES == record.requires
+        assert hasattr(module, "with_episode_end") == record.plans_in_learned_worlds
+        assert set(record.requires) <= set(IMPLEMENTED[:IMPLEMENTED.index(experiment_id)])
 
 
 def test_asking_the_driver_loads_no_experiment():
@@ -516,20 +519,20 @@ def _staging(root):
 
 def test_an_interrupted_run_resumes_with_the_numbers_of_an_uninterrupted_one(
         capsys, tmp_path, monkeypatch, quick_5_2_1):
-    train = exp_5_2_1.train_setting
+    train = maze_training.train_setting
 
     def interrupt_the_second(job):
         if job.name == "fixed_3x3_2_rooms":
             raise KeyboardInterrupt()
         return train(job)
-    monkeypatch.setattr(exp_5_2_1, "train_setting", interrupt_the_second)
+    monkeypatch.setattr(maze_training, "train_setting", interrupt_the_second)
     assert run_experiments.main(TWO_UNITS + ["--out", str(tmp_path)]) == 130
     captured = capsys.readouterr()
     assert captured.err.strip().splitlines() == [
         "run_experiments.py: interrupted; the results folders are as they were before this run"]
     assert "1 finished unit kept in" in captured.out
     assert len(_staging(tmp_path)) == 1 and not (tmp_path / "5.2.1").exists()
-    monkeypatch.setattr(exp_5_2_1, "train_setting", train)
+    monkeypatch.setattr(maze_training, "train_setting", train)
     assert run_experiments.main(TWO_UNITS + ["--out", str(tmp_path)]) == 0
     out = capsys.readouterr().out
     assert "resuming the interrupted run" in out and "1 of 2 units already finished" in out
@@ -623,3 +626,41 @@ def test_help_lists_every_experiment_and_those_that_take_episode_end(capsys):
     text = " ".join(capsys.readouterr().out.split())
     assert "experiment id: %s;" % ", ".join(IMPLEMENTED) in text
     assert "plan in one (%s)" % ", ".join(PLANS_IN_LEARNED_WORLDS) in text
+    assert "e.g. 1-5 or 1,3,5, for %s:" % ", ".join(SWEPT) in text
+    assert all("%s: %s" % (r.id, r.unit) in text for r in RECORDS.values() if r.unit)
+
+
+def _imported_modules(path):
+    """Every module that the Python file `path` imports, by its dotted name."""
+    import ast
+    with open(path) as handle:
+        tree = ast.parse(handle.read())
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            yield from (alias.name for alias in node.names)
+        elif isinstance(node, ast.ImportFrom) and node.module:
+            yield node.module
+            yield from (node.module + "." + alias.name for alias in node.names)
+
+
+def _experiment_of(module):
+    """The `exp_*` package a dotted module name lies in, or None."""
+    parts = module.split(".")
+    return next((p for p in parts[2:3] if parts[:2] == ["thesis_repro", "experiments"]
+                 and p.startswith("exp_")), None)
+
+
+def test_experiments_are_leaves_and_scripts_import_only_shared_modules():
+    import glob
+    crossing = []
+    for path in glob.glob(os.path.join(ROOT, "thesis_repro", "experiments", "exp_*", "*.py")):
+        own = os.path.basename(os.path.dirname(path))
+        crossing += ["%s imports %s" % (os.path.relpath(path, ROOT), m)
+                     for m in _imported_modules(path) if _experiment_of(m) not in (None, own)]
+    for folder in ("scripts", "benchmarks"):
+        for path in glob.glob(os.path.join(ROOT, folder, "*.py")):
+            crossing += ["%s imports %s" % (os.path.relpath(path, ROOT), m)
+                         for m in _imported_modules(path) if _experiment_of(m)]
+    assert crossing == []
+    assert _experiment_of("thesis_repro.experiments.exp_5_2_1.figures") == "exp_5_2_1"
+    assert _experiment_of("thesis_repro.experiments.maze_training") is None

@@ -254,3 +254,13 @@ def test_a_damaged_epoch_state_is_one_line_and_training_starts_again(damage, buf
     for history in (expected, again):
         del history["seconds"]
     assert again == expected
+
+
+def test_a_model_without_a_reward_says_so_when_asked_for_one():
+    model = _model("nn", config=dataclasses.replace(TINY, reward_model=False))
+    latents = np.zeros((3, TINY.n_slots, TINY.slot_dim), np.float32)
+    actions = np.zeros(3, np.int32)
+    with pytest.raises(ValueError, match="learns no reward .*use next_latents"):
+        model.predict(latents, actions)  # before: AttributeError deep in the model
+    assert model.next_latents(latents, actions).shape == latents.shape
+    model.close()

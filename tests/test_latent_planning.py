@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from thesis_repro.envs.minigrid import GOAL, START, MiniGridMaze
-from thesis_repro.experiments import exp_5_2_4
+from thesis_repro.experiments import latent_planning
 from thesis_repro.experiments.latent_models import StoredLatentModels
 from thesis_repro.planning import EncodedWorld, LatentWorld, Replayed, value_iteration
 from thesis_repro.planning.evaluation import every_start, greedy_path, optimal_return
@@ -137,18 +137,18 @@ class TrueReward(CellEncoder):
 
 
 def test_the_reward_model_is_scored_on_every_move_of_the_room(maze):
-    exact = exp_5_2_4.reward_model_scores(TrueReward(maze), EncodedWorld(maze, TrueReward(maze)))
+    exact = latent_planning.reward_model_scores(TrueReward(maze), EncodedWorld(maze, TrueReward(maze)))
     assert exact["mse"] == pytest.approx(0.0, abs=1e-12)
     assert (exact["exact_rate"], exact["target_exact_rate"]) == (1.0, 1.0)
     assert (exact["predicted_min"], exact["predicted_max"]) == pytest.approx((-0.8, 1.0))
-    constant = exp_5_2_4.reward_model_scores(ConstantReward(maze),
+    constant = latent_planning.reward_model_scores(ConstantReward(maze),
                                              EncodedWorld(maze, ConstantReward(maze)))
     assert constant["target_exact_rate"] == 0.0  # it never sees the goal coming
     assert constant["exact_rate"] == pytest.approx(1 - 2 / 96.0)  # 2 of 24 x 4 moves reach it
 
 
 def test_the_return_gap_on_hand_made_returns():
-    gap = exp_5_2_4.return_gap([1.0, -2.0, 0.5], [0.0, -1.0, 0.5], window=2)
+    gap = latent_planning.return_gap([1.0, -2.0, 0.5], [0.0, -1.0, 0.5], window=2)
     assert gap == pytest.approx({"mean": 0.0, "mean_absolute": 2 / 3.0,
                                  "last_mean_absolute": 0.5})
 
@@ -156,11 +156,11 @@ def test_the_return_gap_on_hand_made_returns():
 def test_one_seed_gives_identical_numbers(quick_5_2_3, tmp_path):
     def run_once(out):
         (out / "tensorboard").mkdir(parents=True)
-        return exp_5_2_4.AgentJob(kind="nn", seed=1, config=exp_5_2_4.quick_config(),
+        return latent_planning.AgentJob(kind="nn", seed=1, config=latent_planning.quick_config(),
                                   models=StoredLatentModels.read(str(quick_5_2_3)),
                                   out_dir=str(out), log=Progress())()
     first, second = run_once(tmp_path / "a"), run_once(tmp_path / "b")
     assert first.pop("training_seconds") > 0 and second.pop("training_seconds") > 0
     assert first == second  # everything but the time it took
-    assert len(first["history"]["true_returns"]) == exp_5_2_4.quick_config().dqn.episodes
+    assert len(first["history"]["true_returns"]) == latent_planning.quick_config().dqn.episodes
     assert first["maps"]["values"] != first["maps"]["v_star"]

@@ -130,12 +130,12 @@ def test_a_trained_dqn_finds_the_optimal_path_in_the_true_maze():
 
 
 def test_unseen_mazes_are_new_solvable_and_distinct(quick_5_2_1):
-    from thesis_repro.experiments import exp_5_2_2
+    from thesis_repro.experiments import maze_planning
     from thesis_repro.experiments.maze_models import StoredModels
     models = StoredModels.read(str(quick_5_2_1))
     seen = models.training_configurations("random_3x3_2_rooms")
     assert len(seen) >= 3  # the quick run's 4 training episodes
-    mazes = exp_5_2_2.unseen_layouts(models, "3x3_2_rooms", 15, seed=1)
+    mazes = maze_planning.unseen_layouts(models, "3x3_2_rooms", 15, seed=1)
     keys = [(frozenset(m["obstacles"]), m["start"], m["target"]) for m in mazes]
     assert len(set(keys)) == 15 and not set(keys) & seen
     for maze in mazes:

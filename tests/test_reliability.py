@@ -222,8 +222,8 @@ TWO_UNITS = ["--experiment", "5.2.1", "--quick", "--only", "fixed_3x3_no_rooms,f
 @pytest.mark.parametrize("again", [[], ["--no-resume"], ["--overwrite"], ["--seed", "2"]])
 def test_a_damaged_unit_file_is_set_aside_and_never_blocks_a_later_run(capfd, tmp_path,
                                                                        monkeypatch, again):
-    from thesis_repro.experiments import exp_5_2_1
-    train, trained = exp_5_2_1.train_setting, []
+    from thesis_repro.experiments import maze_training
+    train, trained = maze_training.train_setting, []
 
     def stop_at_the_second(job, *args, **kwargs):
         trained.append(job.name)
@@ -231,7 +231,7 @@ def test_a_damaged_unit_file_is_set_aside_and_never_blocks_a_later_run(capfd, tm
             raise KeyboardInterrupt()
         return train(job, *args, **kwargs)
     with monkeypatch.context() as patch:
-        patch.setattr(exp_5_2_1, "train_setting", stop_at_the_second)
+        patch.setattr(maze_training, "train_setting", stop_at_the_second)
         assert run_experiments.main(TWO_UNITS + ["--out", str(tmp_path)]) == 130
     units = [p for p in tmp_path.glob(".staging-5.2.1-*/.units/*.json")
              if p.name != "manifest.json"]

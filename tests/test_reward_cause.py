@@ -11,7 +11,7 @@ import pytest
 from comparison import read_leaves
 from thesis_repro.envs import LAYOUTS, Maze
 from thesis_repro.envs.experience import every_transition
-from thesis_repro.experiments import exp_5_2_2
+from thesis_repro.experiments import maze_planning
 from thesis_repro.experiments.exp_reward_cause import conditions
 from thesis_repro.experiments.exp_reward_cause.summary import OUTPUT_BIAS
 from thesis_repro.models.swapped import SwappedParts
@@ -165,7 +165,7 @@ def test_a_swapped_world_steps_with_one_models_transition_and_the_others_reward(
     np.testing.assert_array_equal(next_states, gnn.predict(data["states"], data["actions"])[0])
     np.testing.assert_array_equal(rewards, nn.predict(data["states"], data["actions"])[1])
     assert not np.allclose(rewards, gnn.predict(data["states"], data["actions"])[1])
-    world = exp_5_2_2._world(maze, "gnn+nn", {"gnn": gnn, "nn": nn}, "state")
+    world = maze_planning.world(maze, "gnn+nn", {"gnn": gnn, "nn": nn}, "state")
     assert isinstance(world, LearnedWorld) and world.model.transition is gnn
     start = world.reset()
     state, reward, _ = world.step(1)
@@ -173,7 +173,7 @@ def test_a_swapped_world_steps_with_one_models_transition_and_the_others_reward(
     _, expected_reward = nn.predict(start[None], np.array([1]))
     np.testing.assert_array_equal(state, expected_state[0])
     assert reward == pytest.approx(float(expected_reward[0]), abs=0)
-    assert exp_5_2_2.kinds_of("nn+gnn") == ("nn", "gnn") and exp_5_2_2.kinds_of("true") == ()
+    assert maze_planning.kinds_of("nn+gnn") == ("nn", "gnn") and maze_planning.kinds_of("true") == ()
     other = _model("nn", maze_size=5)
     with pytest.raises(ValueError, match="swap parts of models of one maze size"):
         SwappedParts(transition=gnn, reward=other)

@@ -1,5 +1,6 @@
 """Several seeds of 5.2.1, 5.2.2 and the ablation (`--seeds`): parsing, resuming, and the
 summary over seeds."""
+import dataclasses
 import json
 import os
 
@@ -185,3 +186,18 @@ def test_an_overwriting_sweep_summarises_only_the_seeds_it_has_rerun(
     argv = ["--experiment", "output_init", "--quick", "--seeds", "1-2", "--out", str(tmp_path)]
     assert run_experiments.main(argv + (["--overwrite"] if overwrite else [])) == 0
     assert calls == summarised  # the old seed 2 (another reading, say) is not read mid-sweep
+
+
+def test_one_with_output_init_and_one_with_episode_end_reach_every_nested_config():
+    from thesis_repro import configs
+    from thesis_repro.experiments import exp_output_init_latent, exp_reward_cause
+    drawn = configs.with_output_init(exp_5_2_1.Config(), "truncated_normal")  # Table 5.2
+    assert {t.output_init for t in drawn.training.values()} == {"truncated_normal"}
+    assert drawn.experience == exp_5_2_1.Config().experience  # nothing else moves
+    latent = exp_output_init_latent.Config()  # Table 5.4 inside the pixel ablation
+    assert configs.with_output_init(latent.models, "truncated_normal").latent == \
+        dataclasses.replace(latent.models.latent, output_init="truncated_normal")
+    for composite in (exp_output_init.Config(), latent, exp_reward_cause.Config()):
+        ended = configs.with_episode_end(composite, "true")
+        assert ended.planning.episode_end == "true"
+        assert dataclasses.replace(ended, planning=composite.planning) == composite

@@ -100,3 +100,13 @@ def test_byte_images_are_lossless():
         byte_image = as_bytes.step(step % 20)[0]
         assert byte_image.dtype == np.uint8
         np.testing.assert_array_equal(byte_image.astype(np.float32) / np.float32(255), image)
+
+
+def test_the_shapes_draw_only_from_an_explicit_seed():
+    with pytest.raises(TypeError):
+        Shapes()  # before: OS entropy
+    env = Shapes(seed=0)
+    with pytest.raises(ValueError, match="explicit integer seed"):
+        env.seed(None)
+    assert env.seed(3) == [3]
+    np.testing.assert_array_equal(env.reset(), Shapes(seed=3).render())

@@ -264,12 +264,12 @@ def evaluate_committed_models(setting):
     maze, both regenerated now: `{kind: {'test_set': ..., 'fig_5_5_maze': ...}}`."""
     from thesis_repro.envs.experience import every_transition
     from thesis_repro.envs.maze import Maze
-    from thesis_repro.experiments import exp_5_2_1
+    from thesis_repro.experiments import maze_training
     from thesis_repro.experiments.maze_models import StoredModels, layout_of
     from thesis_repro.models.evaluation import reward_scores, transition_scores
     regime, layout_name = setting.split("_", 1)
-    layout, config = layout_of(setting), exp_5_2_1.Config()
-    data = {"test_set": exp_5_2_1.make_buffers(regime, layout_name, config.experience[
+    layout, config = layout_of(setting), maze_training.Config()
+    data = {"test_set": maze_training.make_buffers(regime, layout_name, config.experience[
         layout["size"]], seed=1)["test"], "fig_5_5_maze": every_transition(Maze(**layout))}
     scores, models = {}, StoredModels.read(os.path.join(STORED, "5.2.1"))
     for kind in ("gnn", "nn"):

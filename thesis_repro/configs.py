@@ -74,9 +74,31 @@ class PlansInLearnedWorlds:
         check_episode_end(self.episode_end)
 
 
+def with_field(config, name, value):
+    """`config` with `name` set to `value` in every dataclass that has such a field, at any
+    depth of fields and dicts (a composite config: an ablation's models and planning)."""
+    if isinstance(config, dict):
+        return {key: with_field(item, name, value) for key, item in config.items()}
+    if not dataclasses.is_dataclass(config):
+        return config
+    return dataclasses.replace(config, **{
+        field.name: value if field.name == name else with_field(getattr(config, field.name),
+                                                                name, value)
+        for field in dataclasses.fields(config) if field.init})
+
+
 def with_episode_end(config, episode_end):
-    """`config` (a `PlansInLearnedWorlds`) planning under `episode_end` (`--episode-end`)."""
-    return dataclasses.replace(config, episode_end=episode_end)
+    """`config` whose every `PlansInLearnedWorlds` plans under `episode_end` (the driver's
+    `--episode-end`)."""
+    return with_field(config, "episode_end", episode_end)
+
+
+def with_output_init(config, output_init):
+    """`config` whose every model config (a dataclass with an `output_init` field: Table
+    5.2's `ModelTrainConfig` per maze size, Table 5.4's `LatentModelConfig`) starts its
+    MLPs' output layers with `output_init` instead of Fig 4.2's zeros
+    (`models.mlp.OUTPUT_INITS`)."""
+    return with_field(config, "output_init", output_init)
 
 
 @dataclasses.dataclass(frozen=True)

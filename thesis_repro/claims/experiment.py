@@ -11,6 +11,7 @@ Output under `out_dir`:
 import dataclasses
 import os
 
+from thesis_repro.experiments import RECORDS
 from thesis_repro import claims
 from thesis_repro.claims import ledger, reruns
 from thesis_repro.experiments.common import units
@@ -20,7 +21,7 @@ EXPERIMENT_ID = "claims"
 # The experiments whose whole runs every part of the ledger reads; the seed sweep's
 # summaries, the ablations and the benchmarks are read where they exist (a claim whose
 # file is missing is "not run").
-REQUIRES = ("5.2.1", "5.2.2", "5.2.3", "5.2.4")
+REQUIRES = RECORDS[EXPERIMENT_ID].requires  # the ids whose results it reads
 LEDGER = "CLAIMS.md"
 
 

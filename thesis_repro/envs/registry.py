@@ -25,7 +25,8 @@ IDS = dict(
      for name, layout in LAYOUTS.items()] +
     [("ThesisMiniGrid-5x5-v0", ("thesis_repro.envs.minigrid:MiniGridMaze", {})),
      ("ThesisShapes-%dx%d-%dobjects-v0" % (SIZE, SIZE, N_OBJECTS),
-      ("thesis_repro.envs.shapes:Shapes", {"n_objects": N_OBJECTS, "size": SIZE}))])
+      ("thesis_repro.envs.shapes:Shapes", {"n_objects": N_OBJECTS, "size": SIZE,
+                                           "seed": 0}))])  # env.seed(n) for another
 
 
 def register():

@@ -65,7 +65,7 @@ class Shapes(gym.Env):
 
     metadata = {"render.modes": ["rgb_array"]}
 
-    def __init__(self, n_objects=N_OBJECTS, size=SIZE, seed=None):
+    def __init__(self, n_objects=N_OBJECTS, size=SIZE, *, seed):
         if not 1 <= n_objects <= size * size:
             raise ValueError("n_objects must be in 1..%d for a %dx%d grid, got %r"
                              % (size * size, size, size, n_objects))
@@ -76,6 +76,13 @@ class Shapes(gym.Env):
         self._rng = np.random.RandomState(seed)
         self.positions = None
         self.reset()
+
+    def seed(self, seed=None):
+        """Restart the placement stream from `seed` (an int: never the OS's entropy)."""
+        if seed is None:
+            raise ValueError("Shapes needs an explicit integer seed (STYLE lesson 6)")
+        self._rng = np.random.RandomState(seed)
+        return [seed]
 
     def render_positions(self, positions):
         """The image of objects at `positions` (`(n_objects, 2)` of `(x, y)`); the episode

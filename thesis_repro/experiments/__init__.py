@@ -3,8 +3,8 @@
 The driver (`run_experiments.py`) and the seed sweep (`seeds.py`) call exactly this of an
 experiment module:
 
-  EXPERIMENT_ID                the id, e.g. "5.2.1"
-  REQUIRES                     the ids whose finished results it reads
+  EXPERIMENT_ID                the id, e.g. "5.2.1", of its record in `EXPERIMENTS`
+  REQUIRES                     its record's `requires`: the ids whose results it reads
   Config                       a frozen dataclass mirroring the thesis tables; `Config()`
                                is the thesis settings
   quick_config()               the same code at tiny sizes (`--quick`)
@@ -13,32 +13,59 @@ experiment module:
   run(context)                 the run, into `context.out_dir` (a `common.RunContext`)
   plot(out_dir)                every figure, from the stored data in `out_dir`
   over_seeds(per_seed, samples, seed)
-                               only the ids of `seeds.SWEPT`: each summarised number over
+                               only the `swept` ids (`SWEPT`): each summarised number over
                                the seeds' `metrics.json` (`statistics.over_seeds`)
 
-Beside them live the stored-model readers that later experiments use without loading an
-earlier one's runnable code: `maze_models` (5.2.1's, for 5.2.2 and the ablation) and
-`latent_models` (5.2.3's, for 5.2.4).
+The experiments are leaves: what more than one of them uses lives beside them, in
+modules that no experiment owns (no `exp_*` module imports another; tests/test_driver.py
+checks it), so that changing one experiment's run moves nothing else:
+  maze_models, latent_models    the stored models of 5.2.1 and 5.2.3, as later runs read them
+  maze_training, maze_planning  5.2.1's training and 5.2.2's planning (and their ablations)
+  latent_training, latent_planning  the same for 5.2.3 and 5.2.4
+  shapes_training, authors_cswm     Appendix E's training and the authors' data layout
 """
+import dataclasses
 import importlib
+from typing import Tuple
 
-# Every experiment id of the thesis (Ch 5, App E) and of our ablation -> the module that runs it.
-REGISTRY = {
-    "5.2.1": "thesis_repro.experiments.exp_5_2_1",
-    "5.2.2": "thesis_repro.experiments.exp_5_2_2",
-    "5.2.3": "thesis_repro.experiments.exp_5_2_3",
-    "5.2.4": "thesis_repro.experiments.exp_5_2_4",
-    "E": "thesis_repro.experiments.exp_appendix_e",
-    "output_init": "thesis_repro.experiments.exp_output_init",  # beyond the thesis: ablation
-    "output_init_latent": "thesis_repro.experiments.exp_output_init_latent",  # its pixel half
-    "reward_cause": "thesis_repro.experiments.exp_reward_cause",  # why the GNN reward fails
-    "claims": "thesis_repro.claims.experiment",  # the ledger of Ch 6-7's claims: last
-}
-IMPLEMENTED = tuple(REGISTRY)
-# The experiments that plan in a learned world, so take `--episode-end` (each module has
-# `with_episode_end`; tests/test_driver.py checks that this list names exactly those).
-PLANS_IN_LEARNED_WORLDS = ("5.2.2", "5.2.4", "output_init", "output_init_latent",
-                           "reward_cause")
+
+@dataclasses.dataclass(frozen=True)
+class Experiment:
+    """What an experiment is, declared once: the driver's plan, help and refusals read it."""
+    id: str
+    module: str  # the module that runs it, imported only when it runs
+    requires: Tuple[str, ...] = ()  # the ids whose finished results it reads
+    plans_in_learned_worlds: bool = False  # so it takes --episode-end (`with_episode_end`)
+    swept: bool = False  # --seeds runs it once a seed (`over_seeds`); else it runs its
+    # seeds itself or has one
+    unit: str = ""  # what one of its units is, for --only's help
+
+
+_EXP = "thesis_repro.experiments."
+# Every experiment of the thesis (Ch 5, App E) and beyond it, in the order `all` runs them.
+EXPERIMENTS = (
+    Experiment("5.2.1", _EXP + "exp_5_2_1", swept=True,
+               unit="a setting, e.g. fixed_3x3_2_rooms"),
+    Experiment("5.2.2", _EXP + "exp_5_2_2", requires=("5.2.1",), plans_in_learned_worlds=True,
+               swept=True, unit="a maze, e.g. 3x3_2_rooms, or its unseen_3x3_2_rooms"),
+    Experiment("5.2.3", _EXP + "exp_5_2_3", unit="a model, e.g. seed_1/gnn"),
+    Experiment("5.2.4", _EXP + "exp_5_2_4", requires=("5.2.3",),
+               plans_in_learned_worlds=True, unit="a DQN, e.g. seed_1/gnn"),
+    Experiment("E", _EXP + "exp_appendix_e", unit="a loss variant, cswm or thesis"),
+    Experiment("output_init", _EXP + "exp_output_init", plans_in_learned_worlds=True,
+               swept=True, unit="a setting, e.g. random_3x3_2_rooms"),  # beyond the thesis
+    Experiment("output_init_latent", _EXP + "exp_output_init_latent",
+               plans_in_learned_worlds=True, unit="an init and model, e.g. drawn/seed_1/gnn"),
+    Experiment("reward_cause", _EXP + "exp_reward_cause", plans_in_learned_worlds=True,
+               unit="a condition, seed and setting, e.g. drawn/seed_2/random_5x5_2_rooms"),
+    Experiment("claims", "thesis_repro.claims.experiment",  # the ledger of Ch 6-7: last
+               requires=("5.2.1", "5.2.2", "5.2.3", "5.2.4")),
+)
+RECORDS = {e.id: e for e in EXPERIMENTS}
+REGISTRY = {e.id: e.module for e in EXPERIMENTS}  # id -> the module that runs it
+IMPLEMENTED = tuple(RECORDS)
+PLANS_IN_LEARNED_WORLDS = tuple(e.id for e in EXPERIMENTS if e.plans_in_learned_worlds)
+SWEPT = tuple(e.id for e in EXPERIMENTS if e.swept)
 
 
 def load(experiment_id):

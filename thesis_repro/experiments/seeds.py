@@ -17,11 +17,9 @@ on at its first unfinished seed (and inside it at its first unfinished unit).
 import os
 
 from thesis_repro import plots
-from thesis_repro.experiments import common
+from thesis_repro.experiments import common  # which ids it sweeps: the registry's `SWEPT`
 from thesis_repro.experiments.common.json_files import read_json, to_jsonable, write_json
 
-# One seed per run; 5.2.3, 5.2.4 and E run their seeds themselves or have one.
-SWEPT = ("5.2.1", "5.2.2", "output_init")
 FOLDER = "seeds"
 BOOTSTRAP_SAMPLES = 10000  # percentile bootstrap over seeds
 BOOTSTRAP_SEED = 0

@@ -281,7 +281,15 @@ class LatentWorldModel(Checkpointed):
         return self._batched(self.masks, images)
 
     def predict(self, latents, actions):
-        """`z_t + T(z_t, a_t)` `[N, K, D]` and `R(z_t, a_t)` `[N]` for given slots."""
+        """`z_t + T(z_t, a_t)` `[N, K, D]` and `R(z_t, a_t)` `[N]` for given slots.
+
+        Raises:
+          ValueError: the model learns no reward (`reward_model=False`, as C-SWM's);
+            `next_latents` predicts its transitions.
+        """
+        if self.reward is None:
+            raise ValueError("this latent model learns no reward (reward_model=False, as "
+                             "Appendix E's C-SWM); use next_latents for its transitions")
         return self.session.run([self.predicted_next, self.predicted_rewards],
                                 {self.given_latents: latents, self.actions: actions})
 

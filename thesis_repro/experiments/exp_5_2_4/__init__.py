@@ -15,51 +15,22 @@ Output under `out_dir`:
   run.json         config, seeds, package versions, git revision
   fig_6_23.png ... fig_6_26.png  the thesis figures, for the run seed
 """
-import dataclasses
 import functools
 import os
-import time
 
-import numpy as np
-
-from thesis_repro import configs, seeding, statistics
-from thesis_repro.agents import DQNAgent, train
-from thesis_repro.envs.minigrid import MiniGridMaze
-from thesis_repro.experiments import common, latent_models
+from thesis_repro import seeding
+from thesis_repro.experiments import RECORDS, latent_models
 from thesis_repro.experiments.common import needed_models, units
 from thesis_repro.experiments.common.json_files import write_json
 from thesis_repro.experiments.exp_5_2_4 import figures
 from thesis_repro.experiments.latent_models import StoredLatentModels, checkpoint_dir, unit_name
+from thesis_repro.experiments.latent_planning import (  # noqa: F401  (Config,
+    AgentJob, Config, quick_config, summary_over_seeds,  # quick_config and with_episode_end:
+    with_episode_end)  # the driver's protocol)
 from thesis_repro.models import KINDS
-from thesis_repro.models.evaluation import reward_scores
-from thesis_repro.planning import EncodedWorld, LatentWorld, Replayed, value_iteration
-from thesis_repro.planning.evaluation import every_start, optimal_return, score
-from thesis_repro.progress import Progress
-from thesis_repro.summaries import ScalarWriter
 
 EXPERIMENT_ID = "5.2.4"
-REQUIRES = (latent_models.EXPERIMENT_ID,)  # the trained latent world models
-
-
-@dataclasses.dataclass(frozen=True)
-class Config(configs.PlansInLearnedWorlds):
-    """Experiment 5.2.4 at thesis settings."""
-    dqn: configs.DQNConfig = configs.DQN_LATENT  # Table 5.5
-    # Beyond the thesis:
-    seed_count: int = latent_models.SEED_COUNT  # one DQN per model of each 5.2.3 seed
-    gap_window: int = 10  # the last episodes whose return gap is reported (Fig 6.23b's window)
-    bootstrap_samples: int = 10000  # percentile bootstrap over seeds
-    bootstrap_seed: int = 0
-
-
-with_episode_end = configs.with_episode_end  # the driver's --episode-end
-
-
-def quick_config():
-    """The same code at tiny sizes, on the models of a quick 5.2.3 run."""
-    return Config(dqn=dataclasses.replace(configs.DQN_LATENT, episodes=6, max_steps=15,
-                                          batch_size=16),
-                  seed_count=latent_models.QUICK_SEED_COUNT, bootstrap_samples=200)
+REQUIRES = RECORDS[EXPERIMENT_ID].requires  # the ids whose results it reads
 
 
 def unit_names(config, seed):
@@ -73,106 +44,6 @@ def check_inputs(context):
         needed_models.NeededModel(checkpoint_dir(job.models.folder, job.seed, job.kind),
                                   functools.partial(job.models.load, job.seed, job.kind))
         for job in units.chosen(context, make_jobs(context))])
-
-
-@dataclasses.dataclass(frozen=True)
-class AgentJob:
-    """A unit: one DQN planning in one latent world model of one 5.2.3 seed."""
-    kind: str
-    seed: int  # the 5.2.3 seed of the model, and of this DQN's streams
-    config: Config
-    models: StoredLatentModels  # the finished 5.2.3 results
-    out_dir: str
-    log: Progress  # the run's progress lines
-
-    @property
-    def name(self):
-        return unit_name(self.seed, self.kind)
-
-    @property
-    def cost(self):
-        return self.config.dqn.episodes
-
-    def __call__(self):
-        return plan_and_score(self)
-
-
-def return_gap(predicted, true, window):
-    """Predicted minus true return per episode: mean, mean absolute, and over the last ones."""
-    gap = np.asarray(predicted, np.float64) - np.asarray(true, np.float64)
-    return {"mean": float(gap.mean()), "mean_absolute": float(np.abs(gap).mean()),
-            "last_mean_absolute": float(np.abs(gap[-window:]).mean())}
-
-
-def reward_model_scores(model, world):
-    """The learned reward model on every (non-goal cell, action) of the real room, against
-    Eq 5.2: MSE, how often it puts a reward on the true side of the terminal threshold,
-    how often it sees the goal coming, and the range of what it predicts."""
-    maze = world.maze
-    pairs = [(cell, action) for cell in maze.free_cells() if cell != maze.target
-             for action in range(maze.action_space.n)]
-    _, predicted = model.predict(np.stack([world.state_at(cell) for cell, _ in pairs]),
-                                 np.array([action for _, action in pairs]))
-    rewards = np.array([maze.reward(maze.move(cell, action)) for cell, action in pairs])
-    return dict(reward_scores(rewards, predicted, maze.terminal_threshold),
-                predicted_min=float(predicted.min()), predicted_max=float(predicted.max()))
-
-
-def plan_and_score(job):
-    """Train the DQN in the latent world, then score its greedy policy in the real one."""
-    maze, dqn = MiniGridMaze(), job.config.dqn
-    model = job.models.load(job.seed, job.kind)
-    try:
-        latent = LatentWorld(maze, model, maze.terminal_threshold, job.config.episode_end)
-        real = EncodedWorld(maze, model)
-        replayed = Replayed(latent, real)  # the true return of every imagined episode
-        agent = DQNAgent(state_dim=latent.vector(latent.state).size,
-                         num_actions=maze.action_space.n, config=dqn,
-                         seed=seeding.derive_seed(job.seed, "dqn-init", job.kind))
-        summary_dir = os.path.join(job.out_dir, "tensorboard", job.name)
-        started = time.time()
-        history = train(agent, replayed, seeding.rng(job.seed, "dqn", job.kind),
-                        log=job.log, label=job.name,
-                        summary_dir=os.path.join(summary_dir, "dqn"))
-        seconds = time.time() - started  # the DQN's training, for run.json
-        history["true_returns"] = replayed.true_returns
-        with ScalarWriter(os.path.join(summary_dir, "replayed")) as scalars:
-            for episode, value in enumerate(replayed.true_returns, start=1):
-                scalars.write(episode, {"true_return": value})
-        v_star = value_iteration(maze, dqn.gamma)
-        evaluation = score(agent, real, latent, v_star, dqn.gamma, maze.max_steps)
-        starts = every_start(agent, real, maze.max_steps)
-        rewards = reward_model_scores(model, real)
-        agent.close()
-    finally:
-        model.close()
-    gap = return_gap(history["returns"], history["true_returns"], job.config.gap_window)
-    shorter = int(sum(n < dqn.max_steps for n in history["lengths"]))
-    scores = dict(evaluation.scores, every_start=starts, reward_model=rewards, return_gap=gap,
-                  optimal_return=optimal_return(maze, v_star, dqn.gamma),
-                  episodes_shorter_than_cap=shorter)
-    return {"scores": scores, "history": history, "maps": evaluation.maps,
-            "training_seconds": seconds}
-
-
-SUMMARISED = {  # number over seeds -> how to read it from one unit's scores
-    "reaches_target": lambda s: s["reaches_target"],
-    "optimal_path": lambda s: s["optimal_path"],
-    "every_start_success_rate": lambda s: s["every_start"]["success_rate"],
-    "every_start_optimal_path_rate": lambda s: s["every_start"]["optimal_path_rate"],
-    "greedy_optimal_share": lambda s: s["greedy_optimal_share"],
-    "value_mae": lambda s: s["value_mae"],
-    "return_gap_mean_absolute": lambda s: s["return_gap"]["mean_absolute"],
-    "return_gap_last_mean_absolute": lambda s: s["return_gap"]["last_mean_absolute"],
-    "reward_model_mse": lambda s: s["reward_model"]["mse"],
-    "goal_moves_predicted_terminal": lambda s: s["reward_model"]["target_exact_rate"],
-}
-
-
-def summary_over_seeds(scores, config):
-    """Each of `SUMMARISED` over the units' `scores` (one kind, several seeds)."""
-    return statistics.over_seeds(scores, SUMMARISED, config.bootstrap_samples,
-                                 config.bootstrap_seed)
 
 
 def make_jobs(context):

@@ -19,7 +19,7 @@ from thesis_repro import plots
 from thesis_repro.envs.shapes import SHAPES, colour
 from thesis_repro.experiments.common.json_files import read_json
 from thesis_repro.experiments.common.output_folders import draw_figures
-from thesis_repro.experiments.exp_appendix_e import authors
+from thesis_repro.experiments import authors_cswm as authors
 
 plt = plots.plt
 VARIANT_LABELS = {"cswm": "C-SWM's loss (0.5/sigma^2, negative against z_t)",

@@ -22,43 +22,33 @@ Output under `out_dir`:
 import dataclasses
 import os
 
-from thesis_repro import plots
-from thesis_repro.experiments import exp_5_2_1, exp_5_2_2
+from thesis_repro import configs, plots
+from thesis_repro.experiments import RECORDS, maze_planning, maze_training
 from thesis_repro.experiments.common import units
 from thesis_repro.experiments.common.json_files import read_json
 from thesis_repro.experiments.maze_models import StoredModels, setting_name
 
 EXPERIMENT_ID = "output_init"
-REQUIRES = ()
+REQUIRES = RECORDS[EXPERIMENT_ID].requires  # the ids whose results it reads
 REGIME = "random"  # the models that plan on unseen mazes (5.2.2's generalisation table)
 OUTPUT_INIT = "truncated_normal"  # instead of Fig 4.2's zeros
 MODELS = "models"  # the subfolder that holds the seed's models as a 5.2.1 results folder
 
 
-def with_output_init(models, output_init):
-    """A 5.2.1 config whose models start their output layers with `output_init`."""
-    return dataclasses.replace(models, training={
-        size: dataclasses.replace(training, output_init=output_init)
-        for size, training in models.training.items()})
-
-
 @dataclasses.dataclass(frozen=True)
 class Config:
     """The ablation at thesis settings: 5.2.1's and 5.2.2's configs but for the output layers."""
-    models: exp_5_2_1.Config = dataclasses.field(
-        default_factory=lambda: with_output_init(exp_5_2_1.Config(), OUTPUT_INIT))
-    planning: exp_5_2_2.Config = dataclasses.field(default_factory=exp_5_2_2.Config)
+    models: maze_training.Config = dataclasses.field(
+        default_factory=lambda: configs.with_output_init(maze_training.Config(), OUTPUT_INIT))
+    planning: maze_planning.Config = dataclasses.field(default_factory=maze_planning.Config)
 
 
-def with_episode_end(config, episode_end):
-    """The config whose DQNs plan under the episode-end reading `episode_end`."""
-    return dataclasses.replace(config, planning=exp_5_2_2.with_episode_end(config.planning,
-                                                                           episode_end))
+with_episode_end = configs.with_episode_end  # the driver's --episode-end, on its planning
 
 
 def quick_config():
-    return Config(models=with_output_init(exp_5_2_1.quick_config(), OUTPUT_INIT),
-                  planning=exp_5_2_2.quick_config())
+    return Config(models=configs.with_output_init(maze_training.quick_config(), OUTPUT_INIT),
+                  planning=maze_planning.quick_config())
 
 
 def unit_names(config, seed):
@@ -73,7 +63,7 @@ def check_inputs(context):
 
 def model_jobs(context, model_dir):
     """Phase 1: the random-maze GNN and NN models (5.2.1's units)."""
-    return [exp_5_2_1.SettingJob(
+    return [maze_training.SettingJob(
         regime=REGIME, layout_name=name, config=context.config.models, seed=context.seed,
         out_dir=model_dir, log=context.log)
         for name in context.config.models.layouts]
@@ -81,18 +71,18 @@ def model_jobs(context, model_dir):
 
 def run(context):
     config, model_dir = context.config, os.path.join(context.out_dir, MODELS)
-    exp_5_2_1.make_model_folders(model_dir)
+    maze_training.make_model_folders(model_dir)
     context.log("output-layer ablation: output layers %s, seed %d, %d worker(s)" % (
         OUTPUT_INIT, context.seed, context.workers))
     models = units.run_units(context, model_jobs(context, model_dir))
     stored = StoredModels(folder=model_dir, training=config.models.training)
-    planning = units.run_units(context, exp_5_2_2.unseen_jobs(
+    planning = units.run_units(context, maze_planning.unseen_jobs(
         config.planning, [n for n in config.planning.layouts
                           if setting_name(REGIME, n) in models.results], stored, context.seed,
         context.log, unit_prefix=REGIME + "_"))  # --only names a setting: its models' mazes
     metrics = {
         "models": {job.name: models[job]["metrics"] for job in models.jobs},
-        "generalisation": exp_5_2_2.generalisation_table(
+        "generalisation": maze_planning.generalisation_table(
             [(job, planning[job]) for job in planning.jobs], config.planning)}
     units.finish(context, metrics, plot, output_init=OUTPUT_INIT)
 
@@ -100,8 +90,8 @@ def run(context):
 def over_seeds(per_seed, samples, seed):
     """The seeds' `metrics.json` summarised: 5.2.1's numbers of `models` and 5.2.2's of
     `generalisation` (for the seed sweep)."""
-    return {"models": exp_5_2_1.over_seeds([m["models"] for m in per_seed], samples, seed),
-            "generalisation": exp_5_2_2.unseen_over_seeds(
+    return {"models": maze_training.over_seeds([m["models"] for m in per_seed], samples, seed),
+            "generalisation": maze_planning.unseen_over_seeds(
                 [m["generalisation"] for m in per_seed], samples, seed)}
 
 
@@ -111,14 +101,14 @@ def plot(out_dir):
     metrics = read_json(os.path.join(out_dir, "metrics.json"))
     lines = ["# Output-layer ablation (output layers %s), one seed" % OUTPUT_INIT, ""]
     lines += plots.markdown_table(
-        ["pair", "agent"] + list(exp_5_2_2.SUMMARISED_UNSEEN),
-        [[pair, agent] + ["%.3g" % read(row) for read in exp_5_2_2.SUMMARISED_UNSEEN.values()]
+        ["pair", "agent"] + list(maze_planning.SUMMARISED_UNSEEN),
+        [[pair, agent] + ["%.3g" % read(row) for read in maze_planning.SUMMARISED_UNSEEN.values()]
          for pair, table in metrics["generalisation"].items()
          for agent, row in table["summary"].items()])
     lines += [""] + plots.markdown_table(
-        ["setting", "model"] + list(exp_5_2_1.SUMMARISED),
+        ["setting", "model"] + list(maze_training.SUMMARISED),
         [[setting, kind] + ["-" if v is None else "%.3g" % v for v in (
-            reader(scores) for reader in exp_5_2_1.SUMMARISED.values())]
+            reader(scores) for reader in maze_training.SUMMARISED.values())]
          for setting, kinds in metrics["models"].items() for kind, scores in kinds.items()])
     with open(os.path.join(out_dir, "summary.md"), "w") as handle:
         handle.write("\n".join(lines) + "\n")

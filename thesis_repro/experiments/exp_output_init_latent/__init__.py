@@ -24,8 +24,8 @@ import dataclasses
 import os
 import time
 
-from thesis_repro import plots
-from thesis_repro.experiments import exp_5_2_3, exp_5_2_4
+from thesis_repro import configs, plots
+from thesis_repro.experiments import RECORDS, latent_planning, latent_training
 from thesis_repro.experiments.common import units
 from thesis_repro.experiments.common.json_files import read_json
 from thesis_repro.experiments.latent_models import StoredLatentModels, unit_name
@@ -33,36 +33,27 @@ from thesis_repro.seeding import seeds_of
 from thesis_repro.models import KINDS
 
 EXPERIMENT_ID = "output_init_latent"
-REQUIRES = ()
+REQUIRES = RECORDS[EXPERIMENT_ID].requires  # the ids whose results it reads
 INITS = {"zeros": "zeros", "drawn": "truncated_normal"}  # label -> mlp.OUTPUT_INITS
-
-
-def with_output_init(models, output_init):
-    """A 5.2.3 config whose transition and reward MLPs start their output layers so."""
-    return dataclasses.replace(models, latent=dataclasses.replace(models.latent,
-                                                                  output_init=output_init))
 
 
 @dataclasses.dataclass(frozen=True)
 class Config:
     """The ablation at thesis settings: 5.2.3's and 5.2.4's configs (Tables 5.4, 5.5)."""
-    models: exp_5_2_3.Config = dataclasses.field(default_factory=exp_5_2_3.Config)
-    planning: exp_5_2_4.Config = dataclasses.field(default_factory=exp_5_2_4.Config)
+    models: latent_training.Config = dataclasses.field(default_factory=latent_training.Config)
+    planning: latent_planning.Config = dataclasses.field(default_factory=latent_planning.Config)
 
     def for_init(self, label):
-        return with_output_init(self.models, INITS[label])
+        return configs.with_output_init(self.models, INITS[label])
 
 
-def with_episode_end(config, episode_end):
-    """The config whose DQNs plan under the episode-end reading `episode_end`."""
-    return dataclasses.replace(config, planning=exp_5_2_4.with_episode_end(config.planning,
-                                                                           episode_end))
+with_episode_end = configs.with_episode_end  # the driver's --episode-end, on its planning
 
 
 def quick_config():
     """5.2.3's and 5.2.4's quick sizes, one seed (both initialisations still train)."""
-    return Config(models=dataclasses.replace(exp_5_2_3.quick_config(), seed_count=1),
-                  planning=dataclasses.replace(exp_5_2_4.quick_config(), seed_count=1))
+    return Config(models=dataclasses.replace(latent_training.quick_config(), seed_count=1),
+                  planning=dataclasses.replace(latent_planning.quick_config(), seed_count=1))
 
 
 def unit_names(config, seed):
@@ -77,15 +68,13 @@ def check_inputs(context):
 
 
 def _folder(context, label):
-    folder = os.path.join(context.out_dir, label)
-    for sub in ("latents", "checkpoints", "tensorboard"):
-        os.makedirs(os.path.join(folder, sub), exist_ok=True)
-    return folder
+    """Where an initialisation's models go (made by each unit as it runs)."""
+    return os.path.join(context.out_dir, label)
 
 
 def model_jobs(context, seeds):
     """Phase 1: the 5.2.3 models of both initialisations."""
-    return [units.Labelled(label, "model", exp_5_2_3.ModelJob(
+    return [units.Labelled(label, "model", latent_training.ModelJob(
         kind=kind, seed=s, config=context.config.for_init(label),
         out_dir=_folder(context, label), log=context.log,
         resume_dir=units.partial_dir(context.out_dir, "%s/%s" % (label, unit_name(s, kind)))))
@@ -94,7 +83,7 @@ def model_jobs(context, seeds):
 
 def agent_jobs(context, finished):
     """Phase 2: a 5.2.4 DQN in every model that phase 1 finished."""
-    return [units.Labelled(job.label, "dqn", exp_5_2_4.AgentJob(
+    return [units.Labelled(job.label, "dqn", latent_planning.AgentJob(
         kind=job.job.kind, seed=job.job.seed, config=context.config.planning,
         models=StoredLatentModels(folder=job.job.out_dir,
                                   latent=context.config.for_init(job.label).latent),
@@ -132,8 +121,8 @@ def summary_over_seeds(entry, config):
                  if name.endswith("/" + kind)]
         if models:
             out[kind] = {
-                "models": exp_5_2_3.summary_over_seeds(models, config.models),
-                "planning": exp_5_2_4.summary_over_seeds(plans, config.planning)
+                "models": latent_training.summary_over_seeds(models, config.models),
+                "planning": latent_planning.summary_over_seeds(plans, config.planning)
                 if plans else None}
     return out
 
@@ -157,7 +146,7 @@ ROWS = {  # summary.md: the numbers over seeds, read from one kind's over_seeds
 }
 
 
-READERS = {"models": exp_5_2_3.SUMMARISED, "planning": exp_5_2_4.SUMMARISED}
+READERS = {"models": latent_training.SUMMARISED, "planning": latent_planning.SUMMARISED}
 
 
 def _per_seed(metrics):

@@ -43,16 +43,15 @@ import time
 from typing import Dict, Tuple
 
 from thesis_repro import configs, seeding
-from thesis_repro.experiments import exp_5_2_1, exp_5_2_2
+from thesis_repro.experiments import RECORDS, maze_planning, maze_training
 from thesis_repro.experiments.common import units
-from thesis_repro.experiments.exp_output_init import with_output_init
 from thesis_repro.experiments.exp_reward_cause import figures, summary
 from thesis_repro.experiments.exp_reward_cause.conditions import CONDITIONS, Condition
 from thesis_repro.experiments.maze_models import StoredModels, new_model, setting_name
 from thesis_repro.progress import Progress
 
 EXPERIMENT_ID = "reward_cause"
-REQUIRES = ()
+REQUIRES = RECORDS[EXPERIMENT_ID].requires  # the ids whose results it reads
 REGIME = "random"  # the models that plan on unseen mazes (5.2.2's generalisation table)
 SEED_COUNT = 5  # beyond the thesis (one seed): the run seed and the next four
 
@@ -60,8 +59,8 @@ SEED_COUNT = 5  # beyond the thesis (one seed): the run seed and the next four
 @dataclasses.dataclass(frozen=True)
 class Config:
     """The study at thesis settings: 5.2.1's random-maze models and 5.2.2's unseen mazes."""
-    models: exp_5_2_1.Config = dataclasses.field(default_factory=exp_5_2_1.Config)
-    planning: exp_5_2_2.Config = dataclasses.field(default_factory=exp_5_2_2.Config)
+    models: maze_training.Config = dataclasses.field(default_factory=maze_training.Config)
+    planning: maze_planning.Config = dataclasses.field(default_factory=maze_planning.Config)
     conditions: Dict[str, Condition] = dataclasses.field(
         default_factory=lambda: dict(CONDITIONS))
     seed_count: int = SEED_COUNT
@@ -69,25 +68,22 @@ class Config:
 
     def models_of(self, label):
         """5.2.1's config with the output layers of condition `label`."""
-        return with_output_init(self.models, self.conditions[label].output_init())
+        return configs.with_output_init(self.models, self.conditions[label].output_init())
 
     def layouts_of(self, label):
         wanted = self.conditions[label].layouts
         return tuple(n for n in self.models.layouts if wanted is None or n in wanted)
 
 
-def with_episode_end(config, episode_end):
-    """The config whose DQNs plan under the episode-end reading `episode_end`."""
-    return dataclasses.replace(config, planning=configs.with_episode_end(config.planning,
-                                                                         episode_end))
+with_episode_end = configs.with_episode_end  # the driver's --episode-end, on its planning
 
 
 def quick_config():
     """One seed, the 3x3 two-room setting (where all four conditions train) and one of its
     unseen mazes, tiny sizes."""
     layouts = ("3x3_2_rooms",)
-    return Config(models=dataclasses.replace(exp_5_2_1.quick_config(), layouts=layouts),
-                  planning=dataclasses.replace(exp_5_2_2.quick_config(), layouts=layouts,
+    return Config(models=dataclasses.replace(maze_training.quick_config(), layouts=layouts),
+                  planning=dataclasses.replace(maze_planning.quick_config(), layouts=layouts,
                                                unseen_layouts=1, layouts_per_job=1),
                   seed_count=1)
 
@@ -112,7 +108,7 @@ def check_inputs(context):
 class ModelsJob:
     """The first half of a unit: one random-maze setting's models of one condition and
     seed (5.2.1's code), with the gradient probe of the GNN reward model."""
-    setting: exp_5_2_1.SettingJob  # its data, the condition's config, the seed, the folder
+    setting: maze_training.SettingJob  # its data, the condition's config, the seed, the folder
     kinds: Tuple[str, ...]
     reward_reads: str
     gradient_epochs: Tuple[int, ...]  # the epochs after which the probe runs (0: before)
@@ -126,7 +122,7 @@ class ModelsJob:
         return self.setting.cost * len(self.kinds)
 
     def __call__(self):
-        return exp_5_2_1.train_setting(
+        return maze_training.train_setting(
             self.setting, self.kinds, watch=self.probe,
             build=functools.partial(new_model, reward_reads=self.reward_reads))
 
@@ -163,7 +159,7 @@ class SettingUnit:
     units alone, on another machine too (the checkpoints are not kept between sittings)."""
     label: str  # the condition and seed, e.g. 'drawn/seed_2'
     models: ModelsJob
-    planning: exp_5_2_2.Config  # 5.2.2's unseen mazes
+    planning: maze_planning.Config  # 5.2.2's unseen mazes
     agents: Tuple[str, ...]  # the DQNs on every unseen maze; none where 5.2.2 plans none
     log: Progress
 
@@ -182,7 +178,7 @@ class SettingUnit:
 
     def __call__(self):
         started = time.time()
-        exp_5_2_1.make_model_folders(self.models.setting.out_dir)
+        maze_training.make_model_folders(self.models.setting.out_dir)
         result = {"models": self.models()}
         trained = time.time()
         result["unseen_rows"] = [row for job in self.dqn_jobs() for row in job()]
@@ -196,7 +192,7 @@ class SettingUnit:
             return []
         setting = self.models.setting
         stored = StoredModels(folder=setting.out_dir, training=setting.config.training)
-        return exp_5_2_2.unseen_jobs(self.planning, [setting.layout_name], stored, setting.seed,
+        return maze_planning.unseen_jobs(self.planning, [setting.layout_name], stored, setting.seed,
                                      self.log, agents=self.agents)
 
 
@@ -213,7 +209,7 @@ def setting_units(context, seeds):
         models = config.models_of(label)
         for s in seeds:
             for name in config.layouts_of(label):
-                setting = exp_5_2_1.SettingJob(
+                setting = maze_training.SettingJob(
                     regime=REGIME, layout_name=name, config=models, seed=s,
                     out_dir=os.path.join(context.out_dir, _label(label, s)), log=context.log)
                 epochs = tuple(sorted(set(config.gradient_epochs) | {setting.epochs}))
@@ -253,7 +249,7 @@ def run(context):
     metrics = {  # 5.2.1's scores per setting, 5.2.2's table per pair
         "models": _by_label(finished, lambda result: result["models"]["metrics"],
                             key=lambda setting: setting.name),
-        "generalisation": {label: {seed: exp_5_2_2.tables_of(pairs, config.planning)
+        "generalisation": {label: {seed: maze_planning.tables_of(pairs, config.planning)
                                    for seed, pairs in by_seed.items()}
                            for label, by_seed in rows.items()}}
     metrics.update(summary.over_seeds(metrics, config))

@@ -22,7 +22,7 @@ class Condition:
     kinds: Tuple[str, ...] = KINDS  # the model kinds trained
     reward_reads: str = "sum"  # what the GNN reward's f_global reads (Eq 4.5: 'sum')
     layouts: Optional[Tuple[str, ...]] = None  # its Fig 5.5 layouts; None: the config's
-    agents: Tuple[str, ...] = ()  # the DQNs on the unseen mazes (exp_5_2_2._world)
+    agents: Tuple[str, ...] = ()  # the DQNs on the unseen mazes (maze_planning.world)
 
     def output_init(self):
         """The `{kind: {part: {function: init}}}` of `make_models`, matched ops throughout."""

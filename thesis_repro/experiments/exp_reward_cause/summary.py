@@ -9,7 +9,7 @@ import os
 import numpy as np
 
 from thesis_repro import plots
-from thesis_repro.experiments import exp_5_2_1, exp_5_2_2
+from thesis_repro.experiments import maze_planning, maze_training
 from thesis_repro.experiments.common.json_files import read_json
 from thesis_repro.experiments.exp_reward_cause.conditions import in_order
 
@@ -32,14 +32,14 @@ def _shared(per_seed):
 def model_numbers(by_seed, samples, seed):
     """`{setting: {kind: statistics.over_seeds}}` of 5.2.1's SUMMARISED numbers."""
     per_seed = [by_seed[s] for s in _seeds(by_seed)]
-    return exp_5_2_1.over_seeds([{n: m[n] for n in _shared(per_seed)} for m in per_seed],
+    return maze_training.over_seeds([{n: m[n] for n in _shared(per_seed)} for m in per_seed],
                                 samples, seed)
 
 
 def unseen_numbers(by_seed, samples, seed):
     """`{pair: {agent: statistics.over_seeds}}` of 5.2.2's unseen-maze numbers."""
     per_seed = [by_seed[s] for s in _seeds(by_seed)]
-    return exp_5_2_2.unseen_over_seeds([{n: g[n] for n in _shared(per_seed)}
+    return maze_planning.unseen_over_seeds([{n: g[n] for n in _shared(per_seed)}
                                         for g in per_seed], samples, seed)
 
 
@@ -66,8 +66,8 @@ def mechanism(models):
     return out
 
 
-READ_MODEL = exp_5_2_1.SUMMARISED
-READ_UNSEEN = exp_5_2_2.SUMMARISED_UNSEEN
+READ_MODEL = maze_training.SUMMARISED
+READ_UNSEEN = maze_planning.SUMMARISED_UNSEEN
 # "in k of n seeds" (seed_counts): (name, number, A, B, relation): per seed and setting
 # (a model number) or pair (an unseen-maze number), whether A's number relates so to B's.
 # A and B are (condition, kind or agent).

@@ -1,0 +1,145 @@
+"""How 5.2.4 plans in the latent world models of 5.2.3 (Sec 5.2.4, 6.5, Table 5.5), shared by
+every experiment that plans in them: 5.2.4 itself and the pixel half's output-layer
+ablation.
+
+  Config, quick_config()   the settings: Table 5.5's DQN, one per 5.2.3 model
+  AgentJob                 a unit: one DQN in one latent world, scored in MiniGrid
+  SUMMARISED, summary_over_seeds   the numbers summarised over seeds
+"""
+import dataclasses
+import os
+import time
+
+import numpy as np
+
+from thesis_repro import configs, seeding, statistics
+from thesis_repro.agents import DQNAgent, train
+from thesis_repro.envs.minigrid import MiniGridMaze
+from thesis_repro.experiments import latent_models
+from thesis_repro.experiments.latent_models import StoredLatentModels, unit_name
+from thesis_repro.models.evaluation import reward_scores
+from thesis_repro.planning import EncodedWorld, LatentWorld, Replayed, value_iteration
+from thesis_repro.planning.evaluation import every_start, optimal_return, score
+from thesis_repro.progress import Progress
+from thesis_repro.summaries import ScalarWriter
+
+
+@dataclasses.dataclass(frozen=True)
+class Config(configs.PlansInLearnedWorlds):
+    """Experiment 5.2.4 at thesis settings."""
+    dqn: configs.DQNConfig = configs.DQN_LATENT  # Table 5.5
+    # Beyond the thesis:
+    seed_count: int = latent_models.SEED_COUNT  # one DQN per model of each 5.2.3 seed
+    gap_window: int = 10  # the last episodes whose return gap is reported (Fig 6.23b's window)
+    bootstrap_samples: int = 10000  # percentile bootstrap over seeds
+    bootstrap_seed: int = 0
+
+
+with_episode_end = configs.with_episode_end  # the driver's --episode-end
+
+
+def quick_config():
+    """The same code at tiny sizes, on the models of a quick 5.2.3 run."""
+    return Config(dqn=dataclasses.replace(configs.DQN_LATENT, episodes=6, max_steps=15,
+                                          batch_size=16),
+                  seed_count=latent_models.QUICK_SEED_COUNT, bootstrap_samples=200)
+
+
+@dataclasses.dataclass(frozen=True)
+class AgentJob:
+    """A unit: one DQN planning in one latent world model of one 5.2.3 seed."""
+    kind: str
+    seed: int  # the 5.2.3 seed of the model, and of this DQN's streams
+    config: Config
+    models: StoredLatentModels  # the finished 5.2.3 results
+    out_dir: str
+    log: Progress  # the run's progress lines
+
+    @property
+    def name(self):
+        return unit_name(self.seed, self.kind)
+
+    @property
+    def cost(self):
+        return self.config.dqn.episodes
+
+    def __call__(self):
+        return plan_and_score(self)
+
+
+def return_gap(predicted, true, window):
+    """Predicted minus true return per episode: mean, mean absolute, and over the last ones."""
+    gap = np.asarray(predicted, np.float64) - np.asarray(true, np.float64)
+    return {"mean": float(gap.mean()), "mean_absolute": float(np.abs(gap).mean()),
+            "last_mean_absolute": float(np.abs(gap[-window:]).mean())}
+
+
+def reward_model_scores(model, world):
+    """The learned reward model on every (non-goal cell, action) of the real room, against
+    Eq 5.2: MSE, how often it puts a reward on the true side of the terminal threshold,
+    how often it sees the goal coming, and the range of what it predicts."""
+    maze = world.maze
+    pairs = [(cell, action) for cell in maze.free_cells() if cell != maze.target
+             for action in range(maze.action_space.n)]
+    _, predicted = model.predict(np.stack([world.state_at(cell) for cell, _ in pairs]),
+                                 np.array([action for _, action in pairs]))
+    rewards = np.array([maze.reward(maze.move(cell, action)) for cell, action in pairs])
+    return dict(reward_scores(rewards, predicted, maze.terminal_threshold),
+                predicted_min=float(predicted.min()), predicted_max=float(predicted.max()))
+
+
+def plan_and_score(job):
+    """Train the DQN in the latent world, then score its greedy policy in the real one."""
+    maze, dqn = MiniGridMaze(), job.config.dqn
+    model = job.models.load(job.seed, job.kind)
+    try:
+        latent = LatentWorld(maze, model, maze.terminal_threshold, job.config.episode_end)
+        real = EncodedWorld(maze, model)
+        replayed = Replayed(latent, real)  # the true return of every imagined episode
+        agent = DQNAgent(state_dim=latent.vector(latent.state).size,
+                         num_actions=maze.action_space.n, config=dqn,
+                         seed=seeding.derive_seed(job.seed, "dqn-init", job.kind))
+        summary_dir = os.path.join(job.out_dir, "tensorboard", job.name)
+        started = time.time()
+        history = train(agent, replayed, seeding.rng(job.seed, "dqn", job.kind),
+                        log=job.log, label=job.name,
+                        summary_dir=os.path.join(summary_dir, "dqn"))
+        seconds = time.time() - started  # the DQN's training, for run.json
+        history["true_returns"] = replayed.true_returns
+        with ScalarWriter(os.path.join(summary_dir, "replayed")) as scalars:
+            for episode, value in enumerate(replayed.true_returns, start=1):
+                scalars.write(episode, {"true_return": value})
+        v_star = value_iteration(maze, dqn.gamma)
+        evaluation = score(agent, real, latent, v_star, dqn.gamma, maze.max_steps)
+        starts = every_start(agent, real, maze.max_steps)
+        rewards = reward_model_scores(model, real)
+        agent.close()
+    finally:
+        model.close()
+    gap = return_gap(history["returns"], history["true_returns"], job.config.gap_window)
+    shorter = int(sum(n < dqn.max_steps for n in history["lengths"]))
+    scores = dict(evaluation.scores, every_start=starts, reward_model=rewards, return_gap=gap,
+                  optimal_return=optimal_return(maze, v_star, dqn.gamma),
+                  episodes_shorter_than_cap=shorter)
+    return {"scores": scores, "history": history, "maps": evaluation.maps,
+            "training_seconds": seconds}
+
+
+SUMMARISED = {  # number over seeds -> how to read it from one unit's scores
+    "reaches_target": lambda s: s["reaches_target"],
+    "optimal_path": lambda s: s["optimal_path"],
+    "every_start_success_rate": lambda s: s["every_start"]["success_rate"],
+    "every_start_optimal_path_rate": lambda s: s["every_start"]["optimal_path_rate"],
+    "greedy_optimal_share": lambda s: s["greedy_optimal_share"],
+    "value_mae": lambda s: s["value_mae"],
+    "return_gap_mean_absolute": lambda s: s["return_gap"]["mean_absolute"],
+    "return_gap_last_mean_absolute": lambda s: s["return_gap"]["last_mean_absolute"],
+    "reward_model_mse": lambda s: s["reward_model"]["mse"],
+    "goal_moves_predicted_terminal": lambda s: s["reward_model"]["target_exact_rate"],
+}
+
+
+def summary_over_seeds(scores, config):
+    """Each of `SUMMARISED` over the units' `scores` (one kind, several seeds)."""
+    return statistics.over_seeds(scores, SUMMARISED, config.bootstrap_samples,
+                                 config.bootstrap_seed)
