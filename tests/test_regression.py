@@ -6,7 +6,7 @@ AVX2 CPU (Zen 3, the reference's) and an AVX-512 CPU (Zen 4) at f65993f (README,
 "Reproducibility"):
 - the given-state half (5.2.1, 5.2.2, the sweep, output_init, reward_cause) is equal bit
   for bit on both CPUs, and so is its fingerprint (`numerics_fingerprint`);
-- the pixel half (5.2.3, 5.2.4, E, output_init_latent: convolutions) is not: the losses of
+- the pixel half (5.2.3, 5.2.4, E, output_init_latent: the latent models) is not: the losses of
   the first epochs (`curves.json`) differ by at most 5.2e-6 (relative), every other float
   by at most 0.77% (relative) or 8e-6 (absolute, near zero), and no integer, flag or yes/no
   answer differs. Its own fingerprint (`latent_numerics_fingerprint`, measured here only)

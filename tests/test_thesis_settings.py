@@ -1,7 +1,7 @@
 """Tier 2: the cheapest units of each stored experiment, rerun at thesis settings with the
 stored seed, against the committed `results/<id>/` (not the quick numbers).
 
-Units, about seven minutes in all:
+Units, about eight and a half minutes in all (results/benchmarks/test_suite_durations.txt):
 - 5.2.1 `fixed_3x3_no_rooms` and `fixed_3x3_2_rooms`: Tables 5.1 and 5.2 as they stand (60
   episodes, 100 epochs, H = 128), GNN and NN. They cover the data, both model kinds,
   training, checkpoints and every score 5.2.1 reports, in 45 s; the random-maze and 5x5
@@ -14,11 +14,11 @@ Units, about seven minutes in all:
   in that fresh model (10 s): Environment 2's data, the object extractor and encoder,
   Eq 4.6 and 4.7 and their training, the latent and encoded worlds, the DQN and every
   score of both experiments, against the stored metrics, curves, histories and maps of
-  the unit. Its first 3 epochs are compared on any machine: like tier 1's quick runs,
-  they stay within tier 1's tolerance across machines (measured there: 1e-8). The whole
-  model only where the machine rounds like the one that made the results (below); across
-  machines 100 epochs of Adam on a converged contrastive loss carry rounding anywhere, and
-  no cross-machine rule for latent models has been measured.
+  the unit. Its first 3 epochs and the whole unit are compared where the machine rounds
+  like the one that made the results (below); elsewhere only the counts of its data: a
+  contrastive loss carries rounding into the first digits within two epochs (measured:
+  the hinge at epoch 2 10% apart on the AVX-512 CPU, the losses of epoch 1 up to 1.7%
+  apart in the portable mode here).
 - reward_cause `global_reads_agent/seed_1/random_3x3_2_rooms`, one GNN of 300 epochs
   with its gradient probe and no DQNs (90 s): the matched initialisers with every
   output layer drawn, the reward variant whose f_global reads the agent's node, and the
@@ -28,7 +28,8 @@ Units, about seven minutes in all:
   the results, as for the latent models.
 - E `cswm`, its first epoch of 100 (about a minute and a half with its 50,000 samples):
   the 2D shapes data, K = 5 slots, per-object actions and C-SWM's loss at batch 1024,
-  against the stored `curves.json` in the same way.
+  against the stored `curves.json`: bit for bit where the machine rounds alike, else
+  within rel 2e-3 (`E_ACROSS_MACHINES`, measured below).
 
 Where the units are computed. The test processes compute in the portable numerics mode
 (tier 1's); each committed result was made in the mode its `run.json` names (so far all

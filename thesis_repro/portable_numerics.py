@@ -5,9 +5,12 @@ contraction kernel"), which picks its instructions when it runs: on a CPU with A
 takes `jit_avx512_common_gemm_f32`, which sums in another order than the AVX2 kernel, and
 the last bits of every product differ. TF reads `TENSORFLOW_USE_CUSTOM_CONTRACTION_KERNEL`
 once, at the first contraction of a process; with `0` it uses Eigen's own contraction,
-compiled into the wheel for AVX, which does not look at the CPU's instructions. Measured:
-the quick runs in this mode are bit for bit equal on an AVX2 and an AVX-512 CPU (README,
-"Reproducibility"); the products are slower (DEVIATIONS.md, "Portable numerics").
+compiled into the wheel for AVX, which does not look at the CPU's instructions. Measured
+on an AVX2 and an AVX-512 CPU (results/benchmarks/cross_cpu.md): in this mode the quick
+runs of the given-state half are bit for bit equal on both, those of the pixel half are
+not (some op of the latent models, not yet found, still rounds by the CPU); its units at
+thesis settings take 0.96-1.15 times their native time (DEVIATIONS.md, "Portable
+numerics").
 
 Quick runs (`--quick`), and so the regression reference in results/quick/ and tier 1, run
 in this mode; thesis-setting runs run in the default (native) mode unless the variable is
