@@ -34,20 +34,13 @@ UNITS = (  # (experiment, unit, what it stands for)
 MODES = ("native", "portable")
 
 
-def environment(mode):
-    env = portable_numerics.native_environment()
-    if mode == "portable":
-        env[portable_numerics.VARIABLE] = "0"
-    return env
-
-
 def unit_seconds(mode, experiment, unit):
     """The unit's own seconds, run by the driver in a fresh process of `mode`."""
     with tempfile.TemporaryDirectory() as out:
         subprocess.run([sys.executable, os.path.join(ROOT, "run_experiments.py"),
                         "--experiment", experiment, "--only", unit, "--inputs",
                         os.path.join(ROOT, "results"), "--out", out], check=True,
-                       env=environment(mode), stdout=subprocess.DEVNULL)
+                       env=portable_numerics.environment(mode == "portable"), stdout=subprocess.DEVNULL)
         with open(os.path.join(out, experiment, "run.json")) as handle:
             return json.load(handle)["unit_minutes"]["summed"] * 60.0
 
@@ -72,7 +65,7 @@ def e_epoch_seconds():
 
 def e_seconds(mode):
     done = subprocess.run([sys.executable, os.path.abspath(__file__), "--e-epoch"],
-                          check=True, env=environment(mode), stdout=subprocess.PIPE,
+                          check=True, env=portable_numerics.environment(mode == "portable"), stdout=subprocess.PIPE,
                           universal_newlines=True)
     return float(done.stdout.strip().splitlines()[-1])
 

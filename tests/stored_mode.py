@@ -23,19 +23,11 @@ import tempfile
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 
-def environment(portable):
-    """This process's environment in the portable mode, or in the native one."""
-    from thesis_repro import portable_numerics
-    env = portable_numerics.native_environment()
-    if portable:
-        env[portable_numerics.VARIABLE] = "0"
-    return env
-
-
 def _run(argv, portable):
+    from thesis_repro import portable_numerics
     done = subprocess.run([sys.executable] + argv, cwd=ROOT, stdout=subprocess.PIPE,
                           stderr=subprocess.STDOUT, universal_newlines=True,
-                          env=environment(portable))
+                          env=portable_numerics.environment(portable))
     assert done.returncode == 0, "%s failed (%d):\n%s" % (" ".join(argv), done.returncode,
                                                           done.stdout[-3000:])
     return done.stdout

@@ -464,8 +464,8 @@ def test_a_whole_reward_cause_unit_matches_the_committed_results(reward_fresh):
 
 def test_a_unit_runs_in_the_mode_its_committed_record_names(tmp_path, monkeypatch):
     from thesis_repro import portable_numerics
-    assert stored_mode.environment(True)[portable_numerics.VARIABLE] == "0"
-    assert portable_numerics.VARIABLE not in stored_mode.environment(False)
+    assert portable_numerics.environment(True)[portable_numerics.VARIABLE] == "0"
+    assert portable_numerics.VARIABLE not in portable_numerics.environment(False)
     assert not any(portable_of(e) for e in ("5.2.1", "5.2.2", "5.2.3", "E"))  # made natively
     (tmp_path / "E").mkdir()
     monkeypatch.setattr(__import__("test_thesis_settings"), "STORED", str(tmp_path))

@@ -43,8 +43,11 @@ def switch_on():
     os.environ[VARIABLE] = "0"
 
 
-def native_environment(environ=None):
-    """A copy of `environ` (default `os.environ`) without the variable: the native mode."""
+def environment(portable, environ=None):
+    """A copy of `environ` (default `os.environ`) for a child process of the portable mode
+    (the variable set to 0) or of the native one (the variable removed)."""
     env = dict(os.environ if environ is None else environ)
     env.pop(VARIABLE, None)
+    if portable:
+        env[VARIABLE] = "0"
     return env

@@ -6,22 +6,26 @@ epochs later in the first. Run records store two fingerprints; results whose
 fingerprints are equal are expected to agree bit for bit (tests/test_thesis_settings.py,
 tests/test_regression.py):
 - `fingerprint()`: a GNN environment model (matrix products only), the given-state half;
-- `latent_fingerprint()`: a latent world model at Table 5.4's sizes on 50x50 images
-  (convolutions, batch norm, the encoder's and the NN transition's products), the pixel
-  half. In the portable
-  mode (`thesis_repro.portable_numerics`) the first is equal on an AVX2 and an AVX-512
-  CPU while the latent models still round apart (README, "Reproducibility"), so the
-  pixel half needs a fingerprint of its own.
+- `latent_fingerprint()`: a latent world model at Table 5.4's sizes on Environment 2's
+  50x50 images (convolutions, batch norm, the encoder's and the NN transition's
+  products), the pixel half. In the portable mode (`thesis_repro.portable_numerics`) the
+  first is equal on an AVX2 and an AVX-512 CPU while the latent models still round apart
+  (README, "Reproducibility"), so the pixel half needs a fingerprint of its own.
 """
+import dataclasses
 import functools
 import hashlib
 
 import numpy as np
 
+from thesis_repro.configs import LATENT
+from thesis_repro.envs.minigrid import SIZE, TILE
+from thesis_repro.models.latent import LatentWorldModel
 from thesis_repro.models.training import EnvironmentModel
 
 N_OBJECTS, NODE_DIM, NUM_ACTIONS, HIDDEN = 6, 2, 4, 32  # a small 5x5-maze-like GNN
-IMAGE_SHAPE, TILE, SAMPLES = (50, 50, 3), 10, 128  # Environment 2's observations (Sec 5.2.3)
+IMAGE_SHAPE = (SIZE * TILE, SIZE * TILE, 3)  # Environment 2's observations (Sec 5.2.3)
+SAMPLES = LATENT.batch_size  # one batch of Table 5.4's size
 
 
 def _digest(arrays):
@@ -52,9 +56,6 @@ def latent_fingerprint():
     """12 hex digits: the slots of a latent NN world model (Table 5.4's sizes, no reward
     model: the cheapest graph that holds the extractor) after one step on fixed random
     images."""
-    import dataclasses
-    from thesis_repro.configs import LATENT
-    from thesis_repro.models.latent import LatentWorldModel
     rng = np.random.RandomState(0)
     images = rng.randint(0, 256, size=(SAMPLES,) + IMAGE_SHAPE).astype(np.uint8)
     data = {"states": images, "next_states": np.roll(images, 1, axis=0),
