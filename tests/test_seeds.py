@@ -8,7 +8,8 @@ import pytest
 
 import run_experiments
 from comparison import Bitwise, leaves, mismatches
-from thesis_repro.experiments import common, exp_5_2_1, exp_5_2_2, exp_output_init, seeds
+from thesis_repro.experiments import (
+    common, exp_5_2_1, exp_5_2_2, exp_appendix_e, exp_output_init, seeds)
 from thesis_repro.experiments.common.json_files import to_jsonable, write_json
 
 QUICK = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "results",
@@ -32,7 +33,7 @@ def test_seeds_are_a_range_or_a_list():
     (["--experiment", "5.2.1", "--seeds", "1-x"], "--seeds must be a range such as 1-5"),
     (["--experiment", "5.2.1", "--seeds", "1-2", "--seed", "3"], "cannot be combined with --seed"),
     (["--experiment", "5.2.1", "--seeds", "1-2", "--plot-only"], "combined with --plot-only"),
-    (["--experiment", "5.2.3", "--seeds", "1-2"], "runs the one-seed experiments 5.2.1, 5.2.2"),
+    (["--experiment", "5.2.3", "--seeds", "1-2"], "runs the one-seed experiments 5.2.1, 5.2.2, E"),
 ])
 def test_bad_sweeps_are_refused_before_any_work(capsys, tmp_path, argv, message):
     with pytest.raises(SystemExit) as exit_:
@@ -84,6 +85,27 @@ def test_the_5_2_1_summary_over_hand_made_seeds(tmp_path):
             if line.startswith("| random_3x3_2_rooms / gnn |")}
     assert rows["test_transition_mse"].endswith("| 1 | 3 | 1 | 3 |")  # min, max, seed 1, 2
     assert rows["test_reward_on_target"].endswith("| 0 | 0 | 0 | - |")  # seed 2: none
+
+
+def _variant(hits, r2s):
+    return {"ranking": {"1": {"hits_at_1": hits, "mrr": 1.0},
+                        "10": {"hits_at_1": hits / 2, "mrr": 0.5}},
+            "slots": [{"object_position_affine_r2": r2} for r2 in r2s], "best_epoch": 7}
+
+
+def test_the_appendix_e_summary_reports_each_variant_as_the_cswm_paper_does(tmp_path):
+    config = exp_appendix_e.quick_config()
+    for seed, hits in ((1, 0.9), (3, 0.7)):
+        _seed_run(tmp_path, "E", seed, {"cswm": _variant(hits, (0.99, 0.5, 0.98)),
+                                        "thesis": _variant(1.0, (0.9,))}, config)
+    data = seeds.summary(exp_appendix_e, str(tmp_path), (1, 3), True, config)
+    cswm = data["over_seeds"]["cswm"]
+    assert cswm["seeds"] == 2 and cswm["hits_at_1_k1"]["mean"] == pytest.approx(0.8)
+    assert (cswm["hits_at_1_k10"]["min"], cswm["hits_at_1_k10"]["max"]) == (0.35, 0.45)
+    assert cswm["weakest_slot_affine_r2"]["max"] == 0.5  # the weakest of each seed's slots
+    assert sorted(cswm) == ["best_epoch", "hits_at_1_k1", "hits_at_1_k10", "mrr_k1",
+                            "mrr_k10", "seeds", "weakest_slot_affine_r2"]
+    assert data["per_seed"]["3"]["thesis"]["hits_at_1_k10"] == 0.5
 
 
 def _dqn(reached, mae):

@@ -51,7 +51,8 @@ EXPERIMENTS = (
     Experiment("5.2.3", _EXP + "exp_5_2_3", unit="a model, e.g. seed_1/gnn"),
     Experiment("5.2.4", _EXP + "exp_5_2_4", requires=("5.2.3",),
                plans_in_learned_worlds=True, unit="a DQN, e.g. seed_1/gnn"),
-    Experiment("E", _EXP + "exp_appendix_e", unit="a loss variant, cswm or thesis"),
+    Experiment("E", _EXP + "exp_appendix_e", swept=True,
+               unit="a loss variant, cswm or thesis"),
     Experiment("output_init", _EXP + "exp_output_init", plans_in_learned_worlds=True,
                swept=True, unit="a setting, e.g. random_3x3_2_rooms"),  # beyond the thesis
     Experiment("output_init_latent", _EXP + "exp_output_init_latent",

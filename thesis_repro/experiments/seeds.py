@@ -1,4 +1,4 @@
-"""Several seeds of the one-seed experiments (5.2.1, 5.2.2, the output_init ablation) and
+"""Several seeds of the one-seed experiments (5.2.1, 5.2.2, E, the output_init ablation) and
 their summary (beyond the thesis).
 
 `run_experiments.py --experiment 5.2 --seeds 1-5` (or `--experiment output_init`) runs

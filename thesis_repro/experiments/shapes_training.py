@@ -7,6 +7,8 @@ benchmarks.
   VariantJob                a unit: one model with one variant of the contrastive loss
   train_and_score(job)      trained, kept at its best epoch, ranked (Hits@1, MRR) and read
   k_step_ranking, ranked_record, slot_scores   the scores, as the paper and Fig E.4 read them
+  summarised(ks), over_seeds    the numbers `--seeds` summarises, as the paper's Table 1
+                                reports them (mean of runs, with their spread)
 """
 import dataclasses
 import os
@@ -15,7 +17,7 @@ from typing import Tuple
 
 import numpy as np
 
-from thesis_repro import configs, seeding
+from thesis_repro import configs, seeding, statistics
 from thesis_repro.envs.experience import gather
 from thesis_repro.envs.shapes import TILE, ByteImages, Shapes
 from thesis_repro.models.latent import LatentWorldModel
@@ -197,3 +199,29 @@ def score_ranking(job, model, log):
             "k=%s Hits@1 %.3f MRR %.3f" % (k, r["hits_at_1"], r["mrr"])
             for k, r in ranking.items()), time.time() - tick))
     return ranking
+
+
+def summarised(ks):
+    """Number over seeds -> how to read it from one variant's metrics: Hits@1 and MRR after
+    each of the `ks` steps (the C-SWM paper's Table 1) and the weakest slot's hold on its
+    object (Fig E.4)."""
+    readers = {}
+    for k in ks:
+        readers["hits_at_1_k%s" % k] = lambda m, k=k: m["ranking"][k]["hits_at_1"]
+        readers["mrr_k%s" % k] = lambda m, k=k: m["ranking"][k]["mrr"]
+    readers["weakest_slot_affine_r2"] = lambda m: min(
+        s["object_position_affine_r2"] for s in m["slots"])
+    readers["best_epoch"] = lambda m: m["best_epoch"]
+    return readers
+
+
+def over_seeds(per_seed, samples, seed):
+    """`{variant: statistics.over_seeds}` of the `summarised` numbers.
+
+    Args: per_seed: the `metrics.json` of each seed (of the same settings); samples, seed:
+    of the bootstrap over seeds.
+    """
+    return {variant: statistics.over_seeds(
+        [m[variant] for m in per_seed],
+        summarised(sorted(scores["ranking"], key=int)), samples, seed)
+        for variant, scores in per_seed[0].items()}

@@ -23,8 +23,8 @@ from thesis_repro.experiments import RECORDS
 from thesis_repro.experiments.common import units
 from thesis_repro.experiments.common.json_files import write_json
 from thesis_repro.experiments.exp_appendix_e import figures
-from thesis_repro.experiments.shapes_training import (  # noqa: F401  (Config and
-    Config, VariantJob, quick_config)  # quick_config: the driver's protocol)
+from thesis_repro.experiments.shapes_training import (  # noqa: F401  (Config, quick_config
+    Config, VariantJob, over_seeds, quick_config)  # and over_seeds: the driver's protocol)
 
 EXPERIMENT_ID = "E"
 REQUIRES = RECORDS[EXPERIMENT_ID].requires  # the ids whose results it reads
