@@ -83,6 +83,10 @@ def parse_args(argv):
                         help="remove the finished units of an interrupted run and start over")
     parser.add_argument("--workers", type=int, default=1,
                         help="processes that run units in parallel, 1 or more (default 1)")
+    parser.add_argument("--cluster", default=None, metavar="ADDRESS",
+                        help="run the units as tasks of the Ray cluster at ADDRESS (auto, "
+                             "host:6379 or ray://host:10001) instead of on --workers local "
+                             "processes; every node needs this repository and `make env`")
     parser.add_argument("--episode-end", default=None, choices=EPISODE_ENDS,
                         help="what ends an imagined episode in a learned world, for the "
                              "experiments that plan in one (%s): " % ", ".join(
@@ -92,7 +96,10 @@ def parse_args(argv):
                              "does); default %s" % EPISODE_END)
     parser.add_argument("--plot-only", action="store_true",
                         help="redraw the figures from stored results without training")
+    parser.add_argument("--sweep-member", action="store_true", help=argparse.SUPPRESS)
+    # (one seed of a sweep on a cluster, run by the sweep: its swept ids, the finished kept)
     args = parser.parse_args(argv)
+    args.argv = list(argv)  # as given: a sweep on a cluster runs each seed with it
     if args.seed is not None and args.seed < 0:
         parser.error("--seed must be a non-negative integer, got %d" % args.seed)
     if args.workers < 1:
@@ -239,7 +246,7 @@ def plan(args, ids, skip_finished=False):
         context = common.RunContext(
             experiment_id=i, config=run_configs[i],
             seed=seed, quick=args.quick, out_dir=targets[i], inputs=inputs, only=only,
-            workers=args.workers)
+            workers=args.workers, cluster=args.cluster)
         if not args.plot_only and not set(module.REQUIRES) & set(ids[:position]):
             if module.REQUIRES:
                 context.log("%s: checking every file it reads in %s" % (
@@ -333,6 +340,8 @@ def sweep(args):
                                 "5.2); %s runs its seeds itself or has one" % (
                                     ", ".join(SWEPT), args.experiment))
     root, log, started = results_root(args), Progress(), time.time()
+    if args.cluster:
+        return sweep_at_once(args, ids, root, log)
     for count, seed in enumerate(args.seeds, start=1):
         seed_args = argparse.Namespace(**dict(vars(args), seed=seed, seeds=None,
                                               out=seeds.seed_root(root, seed)))
@@ -350,6 +359,44 @@ def sweep(args):
         log("seeds: %d of %d done, summaries in %s: %s" % (
             count, len(args.seeds), os.path.join(root, seeds.FOLDER),
             time_left(started, count, len(args.seeds))))
+
+
+def sweep_at_once(args, ids, root, log):
+    """`--seeds` on a cluster: every seed a driver process of its own, all at once, so that
+    the cluster queues the units of every seed; the summary after each seed that ends."""
+    from thesis_repro.experiments import load, seeds
+    from thesis_repro.experiments.common import drivers
+    from thesis_repro.progress import clock
+    done, started = [], time.time()
+
+    def finished(label):
+        done.append(int(label.split()[-1]))
+        for i in ids:
+            module = load(i)
+            seeds.write_summary(root, seeds.summary(module, root, args.seeds, args.quick,
+                                                    run_config(module, args)))
+        log("seeds: %d of %d done (%s), summaries in %s: %s" % (
+            len(done), len(args.seeds), ", ".join(map(str, done)),
+            os.path.join(root, seeds.FOLDER), clock(time.time() - started)))
+    log("seeds %s: one driver each, at once, on the Ray cluster at %s" % (
+        ", ".join(map(str, args.seeds)), args.cluster))
+    drivers.run_all({"seed %d" % s: seed_command(args, s, seeds.seed_root(root, s))
+                     for s in args.seeds}, finished)
+
+
+def seed_command(args, seed, out):
+    """The driver's command line for one seed of a sweep: the sweep's own options, with
+    `--seed seed --out out` instead of `--seeds` and `--out`."""
+    argv, skip = [], False
+    for token in args.argv:
+        if skip:
+            skip = False
+        elif token in ("--seeds", "--out"):
+            skip = True
+        elif not token.startswith(("--seeds=", "--out=")):
+            argv.append(token)
+    return [sys.executable, os.path.abspath(__file__)] + argv + [
+        "--seed", str(seed), "--out", out, "--sweep-member"]
 
 
 def _terminate(signum, frame):
@@ -386,8 +433,14 @@ def main(argv=None):
     from thesis_repro.experiments.common import UsageError
     try:
         with sigterm_raises_terminated():
+            if args.cluster is not None and not args.plot_only:  # before any work
+                from thesis_repro.experiments.common import cluster
+                cluster.connect(args.cluster)
             if args.seeds is not None:
                 sweep(args)
+            elif args.sweep_member:
+                execute(args, plan(args, [i for i in chosen_ids(args) if i in SWEPT],
+                                   skip_finished=not args.overwrite))
             else:
                 execute(args, plan(args, chosen_ids(args)))
     except UsageError as error:  # one line, no usage: the options were fine, the paths not

@@ -360,3 +360,27 @@ def test_workers_beyond_the_units_or_cores_are_not_started_and_hints_fit_the_pat
     assert "git checkout -- results/5.2.1/metrics.json" in json_files.restore_hint(
         "results/5.2.1/metrics.json")
     assert json_files.restore_hint("/tmp/elsewhere/metrics.json") == ""
+
+
+def test_a_run_record_marks_the_revision_dirty_when_the_code_has_uncommitted_changes(
+        tmp_path):
+    """`run_records.git_revision` on a copy of the code, committed and then changed."""
+    for entry in ("thesis_repro", "run_experiments.py"):
+        copy = shutil.copytree if os.path.isdir(os.path.join(ROOT, entry)) else shutil.copy
+        copy(os.path.join(ROOT, entry), str(tmp_path / entry))
+    git = ["git", "-c", "user.name=t", "-c", "user.email=t@t", "-C", str(tmp_path)]
+    for step in (["init", "-q"], ["add", "-A"], ["commit", "-qm", "copy"]):
+        subprocess.run(git + step, check=True)
+    read = [sys.executable, "-c", "from thesis_repro.experiments.common.run_records import "
+                                  "git_revision; print(git_revision())"]
+
+    def revision():
+        return subprocess.run(read, cwd=str(tmp_path), check=True, stdout=subprocess.PIPE,
+                              env=dict(os.environ, PYTHONPATH=str(tmp_path))
+                              ).stdout.decode().strip()
+    head = subprocess.run(git + ["rev-parse", "HEAD"], check=True,
+                          stdout=subprocess.PIPE).stdout.decode().strip()
+    assert revision() == head
+    with open(str(tmp_path / "thesis_repro" / "envs" / "__init__.py"), "a") as handle:
+        handle.write("# changed\n")
+    assert revision() == head + "+dirty"

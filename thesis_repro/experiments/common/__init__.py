@@ -53,5 +53,6 @@ class RunContext:
     inputs: Mapping[str, str]  # each REQUIRES id -> its finished results folder
     only: Tuple[str, ...] = ()  # the units to run (`--only`); () runs them all
     workers: int = 1
+    cluster: Optional[str] = None  # the Ray cluster's address (`--cluster`), or local workers
     log: Progress = dataclasses.field(default_factory=Progress)
     started: Optional[float] = None  # when the driver began this run (time.time())

@@ -9,7 +9,7 @@ import pkg_resources
 
 from thesis_repro import portable_numerics
 from thesis_repro.experiments.common import InputError
-from thesis_repro.experiments.common.json_files import read_json, to_jsonable
+from thesis_repro.experiments.common.json_files import REPOSITORY, read_json, to_jsonable
 
 # The distributions pinned in requirements.txt, recorded in every run record.
 PINNED = ("tensorflow", "graph-nets", "dm-sonnet", "tensorflow-probability", "cloudpickle",
@@ -36,7 +36,7 @@ def git_revision():
     Cached: the driver asks once before any work, so a run records the revision of
     the code it loaded, not of whatever the tree holds when it finishes.
     """
-    root = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+    root = REPOSITORY  # the pathspecs below are the repository's top-level folders
     try:
         head = subprocess.check_output(["git", "rev-parse", "HEAD"], cwd=root,
                                        stderr=subprocess.DEVNULL).decode().strip()

@@ -4,6 +4,7 @@ import ctypes
 import dataclasses
 import functools
 import glob
+import json
 import multiprocessing
 import os
 import signal
@@ -128,6 +129,39 @@ def _imap(function, jobs, workers):
         executor.shutdown(wait=True)
 
 
+def _on_cluster(context, jobs, revision):
+    """The jobs as Ray tasks (`cluster.imap`), yielding each name as it finishes: the
+    driver unpacks the files the unit wrote into its staging folder and keeps the unit's
+    JSON, with the revision and the numerics of the node it ran on."""
+    from thesis_repro.experiments.common import cluster
+    for job, reply in cluster.imap(jobs, context.out_dir, context.inputs.values(), revision):
+        cluster.unpack(reply["files"], context.out_dir)
+        write_json(_unit_path(context.out_dir, job.name), {
+            "name": job.name, "result": reply["result"], "git_revision": reply["git_revision"],
+            "seconds": reply["seconds"], "numerics": reply["numerics"]})
+        yield job.name
+
+
+def unit_numerics(kept):
+    """How the nodes of a cluster run rounded: the distinct numerics of its units (node
+    names aside) and whether they were mixed; None for a run on local workers, whose
+    units round as the driver's machine (`run.json`'s own fingerprints)."""
+    seen = [u["numerics"] for u in kept if "numerics" in u]
+    if not seen:
+        return None
+    kinds = sorted({json.dumps({k: v for k, v in n.items() if k != "node"}, sort_keys=True)
+                    for n in seen})
+    return {"distinct": [json.loads(kind) for kind in kinds], "mixed": len(kinds) > 1,
+            "nodes": sorted({n["node"] for n in seen})}
+
+
+def _cluster_record(context, kept):
+    """`run.json`'s entries of a run on a cluster: its address and `unit_numerics`."""
+    if not context.cluster:
+        return {}
+    return {"cluster": context.cluster, "unit_numerics": unit_numerics(kept)}
+
+
 @dataclasses.dataclass(frozen=True)
 class Finished:
     """What `run_units` hands back: the jobs that ran (those `--only` chose, in their
@@ -195,14 +229,20 @@ def run_units(context, jobs):
         context.log("resuming: %d of %d units already finished" % (len(ran) - len(todo),
                                                                   len(ran)))
     workers = useful_workers(context.workers, len(todo))
-    if workers < context.workers:
+    if context.cluster:
+        context.log("%d unit(s) to run on the Ray cluster at %s" % (len(todo), context.cluster))
+    elif workers < context.workers:
         context.log("--workers %d: %d unit(s) to run on %d core(s), so %d worker(s)" % (
             context.workers, len(todo), os.cpu_count() or 1, workers))
     total = sum(job.cost for job in todo)
     costs = {job.name: job.cost for job in todo}
     done, started = 0.0, time.time()
-    run_one = functools.partial(_run_unit, out_dir=context.out_dir, revision=git_revision())
-    for count, name in enumerate(_imap(run_one, todo, workers), start=1):
+    if context.cluster:
+        names = _on_cluster(context, todo, git_revision())
+    else:
+        names = _imap(functools.partial(_run_unit, out_dir=context.out_dir,
+                                        revision=git_revision()), todo, workers)
+    for count, name in enumerate(names, start=1):
         done += costs[name]
         context.log("unit %s finished (%d of %d this run): %s" % (
             name, count, len(todo), time_left(started, done, total)))
@@ -239,7 +279,7 @@ def finish(context, metrics, plot, **record):
         context.experiment_id, context.config, context.seed, context.quick,
         only=list(context.only), inputs=input_provenance(context),
         unit_git_revisions=sorted({u["git_revision"] for u in kept}), workers=context.workers,
-        unit_minutes=unit_minutes(kept), **record))
+        unit_minutes=unit_minutes(kept), **_cluster_record(context, kept), **record))
     if not context.only:
         plot(context.out_dir)
         figures = len(glob.glob(os.path.join(context.out_dir, "*.png")))

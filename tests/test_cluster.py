@@ -1,0 +1,222 @@
+"""Units on a Ray cluster (`--cluster`): the numbers of local workers, files that travel
+through Ray instead of a shared disk, a killed worker's unit run again, and an address
+that does not answer refused in one line.
+
+The cluster is local and loopback only: a head and a second node on this machine, one CPU
+each, `--node-ip-address 127.0.0.1`, in a Ray folder of its own whose processes alone are
+stopped at the end.
+"""
+import dataclasses
+import json
+import os
+import signal
+import socket
+import subprocess
+import sys
+import tempfile
+import time
+
+import numpy as np
+import pytest
+
+import run_experiments
+from conftest import refused
+from thesis_repro.experiments.common import cluster
+
+REPOSITORY = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+RAY = [sys.executable, "-m", "ray.scripts.scripts"]
+NODE = ["--node-ip-address", "127.0.0.1", "--num-cpus", "1", "--object-store-memory",
+        str(100 * 2 ** 20), "--disable-usage-stats"]
+
+
+def _free_port():
+    with socket.socket() as probe:
+        probe.bind(("127.0.0.1", 0))
+        return probe.getsockname()[1]
+
+
+def _processes_under(folder):
+    """The pids of the processes whose command line names `folder` (this cluster's)."""
+    found = []
+    for pid in filter(str.isdigit, os.listdir("/proc")):
+        try:
+            with open("/proc/%s/cmdline" % pid, "rb") as handle:
+                if folder.encode() in handle.read():
+                    found.append(int(pid))
+        except OSError:
+            pass
+    return found
+
+
+@pytest.fixture(scope="session")
+def ray_cluster():
+    """The address of a two-node Ray cluster on loopback, stopped (its processes alone)
+    when the session ends."""
+    folder, port = tempfile.mkdtemp(prefix="ray_", dir="/tmp"), _free_port()
+    address = "127.0.0.1:%d" % port
+    try:
+        subprocess.run(RAY + ["start", "--head", "--port", str(port), "--temp-dir", folder,
+                              "--include-dashboard", "false"] + NODE, check=True,
+                       stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        subprocess.run(RAY + ["start", "--address", address] + NODE, check=True,
+                       stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        yield address
+    finally:
+        for pid in _processes_under(folder):
+            try:
+                os.kill(pid, signal.SIGKILL)
+            except OSError:
+                pass
+
+
+def _driver(argv, **kwargs):
+    """The driver in a process of its own (Ray joins a cluster once per process)."""
+    return subprocess.Popen([sys.executable, os.path.join(REPOSITORY, "run_experiments.py")]
+                            + argv, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                            cwd=REPOSITORY, **kwargs)
+
+
+def _without_timings(tree):
+    if isinstance(tree, dict):
+        return {k: _without_timings(v) for k, v in tree.items() if "seconds" not in k}
+    return tree
+
+
+def _json(path):
+    with open(str(path)) as handle:
+        return json.load(handle)
+
+
+def test_a_quick_run_on_the_cluster_reads_its_inputs_through_ray_and_equals_the_local_run(
+        ray_cluster, quick_5_2_2, tmp_path):
+    """5.2.2's units read 5.2.1's checkpoints: shipped to the nodes, not read off a disk."""
+    process = _driver(["--experiment", "5.2.2", "--quick", "--only", "3x3_2_rooms",
+                       "--inputs", str(quick_5_2_2.parent), "--out", str(tmp_path),
+                       "--cluster", ray_cluster])
+    printed = process.communicate()[0].decode()
+    assert process.returncode == 0, printed[-3000:]
+    assert "1 unit(s) to run on the Ray cluster at %s" % ray_cluster in printed
+    fresh, local = (_json(f / "metrics.json") for f in (tmp_path / "5.2.2", quick_5_2_2))
+    for setting in ("fixed_3x3_2_rooms", "random_3x3_2_rooms"):
+        assert _without_timings(fresh[setting]) == _without_timings(local[setting])
+    assert _json(tmp_path / "5.2.2" / "maps.json")["random_3x3_2_rooms"] == \
+        _json(quick_5_2_2 / "maps.json")["random_3x3_2_rooms"]
+    record = _json(tmp_path / "5.2.2" / "run.json")
+    assert record["cluster"] == ray_cluster and record["unit_numerics"]["mixed"] is False
+    assert record["unit_numerics"]["distinct"][0]["portable_numerics"] is True
+
+
+def test_a_worker_killed_mid_unit_runs_its_unit_again_and_the_run_ends_equal(
+        ray_cluster, quick_E, tmp_path):
+    """Appendix E's units write checkpoints, latents and TensorBoard files on the node:
+    they come back through Ray, also after the worker of one was killed."""
+    process = _driver(["--experiment", "E", "--quick", "--out", str(tmp_path), "--cluster",
+                       ray_cluster])
+    killed, deadline = None, time.time() + 120
+    while killed is None and time.time() < deadline and process.poll() is None:
+        running = [p for p in _processes_under("ray::_task") if p != process.pid]
+        if running:
+            time.sleep(1.0)  # into the unit
+            os.kill(running[0], signal.SIGKILL)
+            killed = running[0]
+        time.sleep(0.2)
+    printed = process.communicate()[0].decode()
+    assert killed is not None, "no unit was seen running on the cluster:\n" + printed[-3000:]
+    assert process.returncode == 0, printed[-3000:]
+    fresh = tmp_path / "E"
+    assert _without_timings(_json(fresh / "metrics.json")) == \
+        _without_timings(_json(quick_E / "metrics.json"))
+    assert _json(fresh / "curves.json") == _json(quick_E / "curves.json")
+    for variant in ("cswm", "thesis"):
+        with np.load(str(fresh / "latents" / (variant + ".npz"))) as a, \
+                np.load(str(quick_E / "latents" / (variant + ".npz"))) as b:
+            assert all(np.array_equal(a[k], b[k]) for k in b.files)
+        assert os.listdir(str(fresh / "checkpoints" / variant))
+        assert os.listdir(str(fresh / "tensorboard" / variant))
+
+
+def test_a_cluster_that_does_not_answer_is_refused_in_one_line_before_any_work(
+        capsys, tmp_path):
+    port = _free_port()  # nothing listens there
+    err = refused(capsys, ["--experiment", "E", "--quick", "--out", str(tmp_path),
+                           "--cluster", "127.0.0.1:%d" % port])
+    assert "--cluster 127.0.0.1:%d: nothing answers there" % port in err
+    assert "not an address" in refused(capsys, ["--experiment", "E", "--quick", "--cluster",
+                                                "nowhere"])
+    assert os.listdir(str(tmp_path)) == []
+
+
+@dataclasses.dataclass(frozen=True)
+class _CopyJob:
+    """A unit that reads a file of an input folder, writes one into its folder and keeps
+    progress in its partial folder."""
+    inputs: str
+    out_dir: str
+    resume_dir: str
+    name: str = "copy"
+
+    def __call__(self):
+        with open(os.path.join(self.inputs, "in.txt")) as handle:
+            text = handle.read()
+        os.makedirs(self.resume_dir, exist_ok=True)
+        for path, content in ((os.path.join(self.out_dir, "sub", "out.txt"), text + "!"),
+                              (os.path.join(self.resume_dir, "epoch"), "3")):
+            with open(path, "w") as handle:
+                handle.write(content)
+        return {"read": text, "cwd": os.getcwd()}
+
+
+def test_a_unit_on_a_node_reads_and_writes_only_its_own_copies(tmp_path, monkeypatch):
+    """The node's side without Ray: the driver's folders are gone once packed, so the unit
+    can only have used the copies; what it wrote comes back as an archive, its progress
+    does not."""
+    staging, inputs = tmp_path / "staging", tmp_path / "inputs"
+    (staging / "sub").mkdir(parents=True)
+    inputs.mkdir()
+    (inputs / "in.txt").write_text("hello")
+    (staging / "sub" / "before.txt").write_text("shipped")
+    job = _CopyJob(inputs=str(inputs), out_dir=str(staging),
+                   resume_dir=str(staging / ".units" / "partial" / "copy"))
+    archives = cluster.ship(str(staging), [str(inputs)])
+    for folder in (staging, inputs):
+        folder.rename(str(folder) + "-away")
+    monkeypatch.setattr(cluster, "node_numerics", lambda numerics: {"node": "here"})
+    reply = cluster.run_relocated(job, str(staging), archives, "abc")
+    assert reply["result"]["read"] == "hello"
+    assert not reply["result"]["cwd"].startswith(str(tmp_path))  # a folder of its own
+    back = tmp_path / "back"
+    assert cluster.unpack(reply["files"], str(back)) == ["sub/out.txt"]  # no progress,
+    assert (back / "sub" / "out.txt").read_text() == "hello!"  # nor the unchanged file
+    assert not staging.exists() and not inputs.exists()
+    assert not os.path.exists(cluster.work_folder(str(staging), "copy"))  # cleaned up
+
+
+def test_a_sweep_on_a_cluster_runs_every_seed_as_a_driver_of_its_own_with_the_sweep_s_options():
+    _, args = run_experiments.parse_args(["--experiment", "5.2", "--quick", "--seeds", "1-3",
+                                          "--out", "r", "--cluster", "auto", "--overwrite"])
+    command = run_experiments.seed_command(args, 2, "r/seeds/seed_2")
+    assert command[0] == sys.executable and command[1].endswith("run_experiments.py")
+    assert command[2:] == ["--experiment", "5.2", "--quick", "--cluster", "auto",
+                           "--overwrite", "--seed", "2", "--out", "r/seeds/seed_2",
+                           "--sweep-member"]
+
+
+def test_the_seeds_drivers_run_at_once_and_a_failed_one_is_named_with_its_last_line(capfd):
+    from thesis_repro.experiments.common import UsageError, drivers
+    script = ("import sys, time; print('start', flush=True); time.sleep(%s); "
+              "print('end'); sys.exit(%d)")
+    ended = []
+    with pytest.raises(UsageError, match=r"^seed 2 failed \(end\)$"):
+        drivers.run_all({"seed 1": [sys.executable, "-c", script % (1.5, 0)],
+                         "seed 2": [sys.executable, "-c", script % (0.5, 3)]}, ended.append)
+    assert ended == ["seed 1"]
+    lines = capfd.readouterr().out.splitlines()
+    assert lines.index("seed 2 | start") < lines.index("seed 1 | end")  # at once
+    assert lines.index("seed 1 | start") < lines.index("seed 2 | end")
+
+
+def test_a_run_without_cluster_does_not_import_ray(quick_5_2_1):
+    """The quick runs of this process ran on local workers (`quick_run` is in-process)."""
+    assert (quick_5_2_1 / "run.json").is_file()
+    assert "cluster" not in _json(quick_5_2_1 / "run.json")
+    assert not [m for m in sys.modules if m == "ray" or m.startswith("ray.")]

@@ -1,0 +1,225 @@
+"""Units on a Ray cluster (`--cluster ADDRESS`), for runs that one machine's cores make long.
+
+Each unit of a run becomes one Ray task. Nodes need not share a disk:
+
+- out: the folders a run's jobs read (its staging folder, and the finished results of
+  the experiments it `REQUIRES`) are packed once (`ray.put`) and unpacked on the node, in
+  a working folder of the task's own; the job is handed that copy's paths (`relocated`);
+- back: the task returns the unit's result and the files it wrote (checkpoints, latents,
+  TensorBoard) as one archive, which the driver unpacks into its staging folder: the
+  driver alone writes there. A unit's mid-unit progress (`units.partial_dir`) stays in
+  the node's working folder: a unit that moves to another node starts again.
+
+A worker or node that dies mid-unit has its task run again (Ray's retries, up to
+`RETRIES`); a unit carries its own seeds, so the run ends with the numbers of an
+uninterrupted one. The driver's Ctrl-C or SIGTERM cancels the tasks still running. Every
+task returns how its node rounds (the numerics fingerprints), so that a run record can say
+when a run mixed CPUs that round differently.
+
+Ray is imported only here, and this module only by a run with `--cluster`.
+"""
+import dataclasses
+import hashlib
+import io
+import os
+import shutil
+import socket
+import tarfile
+import tempfile
+import time
+
+from thesis_repro import portable_numerics
+from thesis_repro.experiments.common import UsageError
+
+RETRIES = 3  # times Ray runs a unit again whose worker or node died (Ray's max_retries)
+REACH_SECONDS = 5.0  # how long the driver waits for a cluster's address to answer
+BOOKKEEPING = ".units"  # a staging folder's unit files: the driver's alone (units.UNITS)
+WORK_ROOT = "thesis_repro-units"  # under a node's temporary folder: the tasks' folders
+
+
+def connect(address):
+    """Join the Ray cluster at `address` (`auto`, `host:port` or `ray://host:port`), its
+    workers in this process's numerics mode.
+
+    Raises:
+      UsageError: in one line, before any work, when nothing answers there.
+    """
+    _check_reachable(address)
+    import ray
+    mode = "0" if portable_numerics.is_on() else "1"  # TF's default (native) is 1
+    try:
+        ray.init(address=address, log_to_driver=True, ignore_reinit_error=True,
+                 runtime_env={"env_vars": {portable_numerics.VARIABLE: mode}})
+    except (ConnectionError, RuntimeError, ValueError) as error:
+        raise UsageError("--cluster %s: no Ray cluster answers there (%s); start one with "
+                         "`ray start --head` or give its address, e.g. auto, host:6379 or "
+                         "ray://host:10001" % (address, str(error).splitlines()[0]))
+
+
+def _check_reachable(address):
+    """A `host:port` address that does not accept a connection is refused at once (Ray
+    itself would wait for a minute or more)."""
+    if address == "auto":
+        return
+    host, _, port = address.replace("ray://", "").rpartition(":")
+    try:
+        socket.create_connection((host, int(port)), timeout=REACH_SECONDS).close()
+    except ValueError:
+        raise UsageError("--cluster %r: not an address; accepted: auto, host:port or "
+                         "ray://host:port" % address)
+    except OSError as error:
+        raise UsageError("--cluster %s: nothing answers there (%s); start a cluster with "
+                         "`ray start --head` or give its address" % (
+                             address, error.strerror or error.__class__.__name__))
+
+
+def pack(folder, skip=()):
+    """The files under `folder` as one tar archive (bytes), without the top-level entries
+    in `skip`."""
+    buffer = io.BytesIO()
+    with tarfile.open(fileobj=buffer, mode="w") as archive:
+        if os.path.isdir(folder):
+            for entry in sorted(os.listdir(folder)):
+                if entry not in skip:
+                    archive.add(os.path.join(folder, entry), arcname=entry)
+    return buffer.getvalue()
+
+
+def unpack(data, folder):
+    """Unpack an archive of `pack` into `folder`; returns the files' paths in it."""
+    os.makedirs(folder, exist_ok=True)
+    with tarfile.open(fileobj=io.BytesIO(data), mode="r") as archive:
+        archive.extractall(folder)
+        return [member.name for member in archive.getmembers() if member.isfile()]
+
+
+def relocated(value, moves):
+    """`value` with every path that lies in a folder of `moves` (`{driver's folder: node's
+    copy}`) moved into the copy, through dataclasses, tuples, lists and dicts."""
+    if isinstance(value, str):
+        for old, new in moves.items():
+            if value == old or value.startswith(old.rstrip(os.sep) + os.sep):
+                return new + value[len(old.rstrip(os.sep)):]
+        return value
+    if dataclasses.is_dataclass(value) and not isinstance(value, type):
+        return dataclasses.replace(value, **{
+            f.name: relocated(getattr(value, f.name), moves)
+            for f in dataclasses.fields(value) if f.init})
+    if isinstance(value, (tuple, list)):
+        return type(value)(relocated(v, moves) for v in value)
+    if isinstance(value, dict):
+        return {k: relocated(v, moves) for k, v in value.items()}
+    return value
+
+
+def ship(staging, inputs):
+    """`((driver's folder, archive), ...)`: the staging folder first (without its
+    bookkeeping), then the input folders."""
+    return ((staging, pack(staging, skip=(BOOKKEEPING,))),) + tuple(
+        (folder, pack(folder)) for folder in sorted(set(inputs)))
+
+
+def work_folder(staging, name):
+    """The node's folder for one unit of one run: the same on a retry on the same node,
+    so that the unit resumes there from its `partial_dir`."""
+    key = hashlib.sha1(("%s\0%s\0%s" % (socket.gethostname(), os.path.abspath(staging),
+                                        name)).encode()).hexdigest()[:16]
+    return os.path.join(tempfile.gettempdir(), WORK_ROOT, key)
+
+
+def run_relocated(job, staging, archives, revision):
+    """On a node: `job` on local copies of its folders, in a working folder of its own.
+
+    Args:
+      job: the unit, its paths the driver's.
+      staging: the driver's staging folder (where the unit writes).
+      archives: `((driver's folder, archive bytes), ...)`, the staging folder first.
+      revision: the driver's git revision (the node's own is recorded beside it).
+
+    Returns:
+      `{"result", "files", "seconds", "git_revision", "numerics"}`: `files` is an archive
+      of what the unit wrote into the staging folder, its `partial_dir` left out.
+    """
+    from thesis_repro.experiments.common import run_records
+    from thesis_repro.models import numerics
+    work = work_folder(staging, job.name)
+    moves, shipped = {}, {}
+    for number, (folder, data) in enumerate(archives):
+        copy = os.path.join(work, "folder_%d" % number)
+        if number:  # inputs: a fresh copy; the staging copy keeps what a retry on this
+            shutil.rmtree(copy, ignore_errors=True)  # node finished before (partial_dir)
+        moves[folder] = copy
+        shipped[folder] = {path: _stamp(os.path.join(copy, path))
+                           for path in unpack(data, copy)}
+    here = os.getcwd()
+    os.chdir(work)  # a path that escaped relocation cannot reach the driver's folders
+    try:
+        started = time.time()
+        result = relocated(job, moves)()
+        seconds = time.time() - started
+    finally:
+        os.chdir(here)
+    written = _written(moves[staging], shipped[staging])
+    reply = {"result": result, "files": written, "seconds": seconds,
+             "git_revision": run_records.git_revision(), "driver_git_revision": revision,
+             "numerics": node_numerics(numerics)}
+    shutil.rmtree(work, ignore_errors=True)
+    return reply
+
+
+def node_numerics(numerics):
+    """How this node rounds: its fingerprints, mode and vector instructions."""
+    from thesis_repro.experiments.common import run_records
+    return {"node": socket.gethostname(), "portable_numerics": portable_numerics.is_on(),
+            "numerics_fingerprint": numerics.fingerprint(),
+            "latent_numerics_fingerprint": numerics.latent_fingerprint(),
+            "vector_instructions": run_records.cpu()["vector_instructions"]}
+
+
+def _listing(folder):
+    return {os.path.relpath(os.path.join(d, f), folder): _stamp(os.path.join(d, f))
+            for d, _, files in os.walk(folder) for f in files}
+
+
+def _stamp(path):
+    status = os.stat(path)
+    return status.st_size, status.st_mtime_ns
+
+
+def _written(folder, shipped):
+    """An archive of the files under `folder` that are not as `shipped` (`{path: stamp}`
+    right after unpacking): what the unit wrote, an earlier attempt on this node included,
+    leaving out the bookkeeping (the unit's `partial_dir` lives there)."""
+    buffer = io.BytesIO()
+    with tarfile.open(fileobj=buffer, mode="w") as archive:
+        for path, stamp in sorted(_listing(folder).items()):
+            if path.split(os.sep)[0] != BOOKKEEPING and shipped.get(path) != stamp:
+                archive.add(os.path.join(folder, path), arcname=path)
+    return buffer.getvalue()
+
+
+def imap(jobs, staging, inputs, revision):
+    """Run `jobs` as Ray tasks, yielding each one's reply (`run_relocated`) with its job,
+    as each finishes; the tasks still running are cancelled on any end (Ctrl-C, an error).
+
+    All tasks are submitted at once: Ray queues them for the cluster's free CPUs.
+    """
+    import ray
+    archives = tuple((folder, ray.put(data)) for folder, data in ship(staging, inputs))
+    task = ray.remote(num_cpus=1, max_retries=RETRIES)(_task)
+    running = {task.remote(job, staging, archives, revision): job for job in jobs}
+    try:
+        while running:
+            done, _ = ray.wait(list(running), num_returns=1)
+            job = running.pop(done[0])
+            yield job, ray.get(done[0])
+    finally:
+        for reference in running:
+            ray.cancel(reference, force=True)
+
+
+def _task(job, staging, archives, revision):
+    """The Ray task: the archives arrive as references inside a tuple, so get them here."""
+    import ray
+    return run_relocated(job, staging, tuple((folder, ray.get(reference))
+                                             for folder, reference in archives), revision)

@@ -1,0 +1,59 @@
+"""Several driver processes at once, each line they print prefixed with their label.
+
+A seed sweep on a cluster (`--seeds` with `--cluster`) runs each seed as a driver of its
+own, all at once, so that the units of later seeds do not wait for earlier seeds to
+finish: the cluster queues them all.
+"""
+import subprocess
+import sys
+import threading
+import time
+
+from thesis_repro.experiments.common import UsageError
+
+POLL_SECONDS = 1.0
+
+
+def _relay(label, stream, lock, tail):
+    for raw in iter(stream.readline, b""):
+        line = raw.decode(errors="replace").rstrip("\n")
+        tail[:] = (tail + [line])[-3:]
+        with lock:
+            sys.stdout.write("%s | %s\n" % (label, line))
+            sys.stdout.flush()
+
+
+def run_all(commands, finished):
+    """Run `{label: argv}` at once; `finished(label)` as each ends well.
+
+    On any end (Ctrl-C, SIGTERM as an exception, an error) the processes still running are
+    sent SIGTERM, which they end like Ctrl-C (their finished units kept), and waited for.
+
+    Raises:
+      UsageError: naming each process that failed, with its last line.
+    """
+    lock, tails, relays, processes = threading.Lock(), {}, [], {}
+    try:
+        for label, argv in commands.items():
+            processes[label] = subprocess.Popen(argv, stdout=subprocess.PIPE,
+                                                stderr=subprocess.STDOUT)
+            tails[label] = []
+            relays.append(threading.Thread(target=_relay, daemon=True, args=(
+                label, processes[label].stdout, lock, tails[label])))
+            relays[-1].start()
+        failed, running = [], dict(processes)
+        while running:
+            for label in [l for l, p in running.items() if p.poll() is not None]:
+                (finished if running.pop(label).returncode == 0 else failed.append)(label)
+            time.sleep(POLL_SECONDS)
+    finally:
+        for process in processes.values():
+            if process.poll() is None:
+                process.terminate()
+        for process in processes.values():
+            process.wait()
+        for relay in relays:
+            relay.join(timeout=5)
+    if failed:
+        raise UsageError("; ".join("%s failed (%s)" % (label, (tails[label] or ["no output"])[-1])
+                                   for label in failed))
