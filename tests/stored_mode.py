@@ -65,7 +65,7 @@ def latent_dqn(root, unit):
         kind=kind, seed=int(seed.split("_")[1]), config=latent_planning.Config(),
         models=StoredLatentModels.read(os.path.join(root, "5.2.3")),
         out_dir=os.path.join(root, "5.2.4"), log=Progress())
-    return latent_planning.plan_and_score(job)
+    return latent_planning.plan_and_score(job).to_json()
 
 
 def e_first_epochs(scratch, variant, epochs):

@@ -17,8 +17,9 @@ import tensorflow as tf
 
 import run_experiments
 from conftest import refused
-from thesis_repro.experiments import (IMPLEMENTED, RECORDS, REGISTRY, SWEPT, common,
-                                      exp_5_2_1, load, maze_training, select)
+from thesis_repro.experiments import (IMPLEMENTED, RECORDS, REGISTRY, SWEPT, common, load,
+                                      maze_training, select)
+from thesis_repro.experiments.exp_5_2_1 import experiment as exp_5_2_1
 from thesis_repro.experiments.common import output_folders, units
 from thesis_repro.experiments.exp_5_2_1 import figures as figures_5_2_1
 from thesis_repro.experiments.exp_5_2_2 import figures as figures_5_2_2
@@ -176,7 +177,7 @@ def test_plot_only_redraws_every_figure_byte_for_byte_and_each_draws_its_data(
 
 def test_reward_cause_redraws_its_figure_byte_for_byte_a_panel_per_condition(
         quick_reward_cause, copy_results, monkeypatch):
-    from thesis_repro.experiments.exp_reward_cause import CONDITIONS
+    from thesis_repro.experiments.exp_reward_cause.conditions import CONDITIONS
     from thesis_repro.experiments.exp_reward_cause import figures as figures_reward
     folder = copy_results(quick_reward_cause)
     (folder / "fig_reward_gradients.png").unlink()
@@ -272,13 +273,13 @@ def test_asking_the_driver_loads_no_experiment():
                                             ("exp_5_2_4", "exp_5_2_3")])
 def test_a_later_experiment_reads_stored_models_without_the_earlier_ones_code(later, earlier):
     code = ("import sys\n"
-            "import thesis_repro.experiments.%s\n"
+            "import thesis_repro.experiments.%s.experiment\n"
             "print(sorted(m for m in sys.modules if m.startswith("
             "'thesis_repro.experiments.exp')))\n" % later)
     result = subprocess.run([sys.executable, "-c", code], cwd=ROOT, stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, universal_newlines=True, check=True)
     loaded = eval(result.stdout.strip().splitlines()[-1])
-    assert "thesis_repro.experiments." + later in loaded
+    assert "thesis_repro.experiments.%s.experiment" % later in loaded
     assert not [m for m in loaded if m.startswith("thesis_repro.experiments." + earlier)]
 
 

@@ -112,7 +112,8 @@ def test_the_state_rule_of_environment_2_takes_the_nearest_cell_encoding():
 
 
 def test_a_reading_outside_the_three_is_refused_by_the_worlds_and_the_configs():
-    from thesis_repro.experiments import exp_5_2_2, exp_5_2_4
+    from thesis_repro.experiments.exp_5_2_2 import experiment as exp_5_2_2
+    from thesis_repro.experiments.exp_5_2_4 import experiment as exp_5_2_4
     maze = Maze(**LAYOUTS["3x3_no_rooms"])
     with pytest.raises(ValueError, match="episode end must be one of reward, state, true, "
                                          "got 'target'"):

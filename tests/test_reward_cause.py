@@ -196,7 +196,7 @@ def test_a_condition_names_its_layers_by_kind_part_and_function():
 
 
 def test_run_json_times_the_models_and_the_dqns_of_its_units_apart(quick_reward_cause):
-    from thesis_repro.experiments import exp_reward_cause
+    from thesis_repro.experiments.exp_reward_cause import experiment as exp_reward_cause
     with open(str(quick_reward_cause / "run.json")) as handle:
         record = json.load(handle)
     config = exp_reward_cause.quick_config()
@@ -215,7 +215,7 @@ def test_a_run_resumes_from_its_units_json_alone(quick_reward_cause, tmp_path, m
     folder (no models, no data: as on a fresh machine), the run finishes without training
     again, to the metrics of an uninterrupted run."""
     import run_experiments
-    from thesis_repro.experiments import exp_reward_cause
+    from thesis_repro.experiments.exp_reward_cause import experiment as exp_reward_cause
     from thesis_repro.experiments.common import units
 
     def interrupted(*args):
@@ -236,7 +236,7 @@ def test_a_run_resumes_from_its_units_json_alone(quick_reward_cause, tmp_path, m
 
 
 def test_the_dqns_announced_are_the_dqns_trained(quick_reward_cause, tmp_path):
-    from thesis_repro.experiments import exp_reward_cause
+    from thesis_repro.experiments.exp_reward_cause import experiment as exp_reward_cause
     from thesis_repro.progress import Progress
     with open(str(quick_reward_cause / "metrics.json")) as handle:
         tables = json.load(handle)["generalisation"]

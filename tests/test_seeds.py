@@ -8,8 +8,11 @@ import pytest
 
 import run_experiments
 from comparison import Bitwise, leaves, mismatches
-from thesis_repro.experiments import (
-    common, exp_5_2_1, exp_5_2_2, exp_appendix_e, exp_output_init, seeds)
+from thesis_repro.experiments import common, seeds
+from thesis_repro.experiments.exp_5_2_1 import experiment as exp_5_2_1
+from thesis_repro.experiments.exp_5_2_2 import experiment as exp_5_2_2
+from thesis_repro.experiments.exp_appendix_e import experiment as exp_appendix_e
+from thesis_repro.experiments.exp_output_init import experiment as exp_output_init
 from thesis_repro.experiments.common.json_files import to_jsonable, write_json
 
 QUICK = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "results",
@@ -212,7 +215,9 @@ def test_an_overwriting_sweep_summarises_only_the_seeds_it_has_rerun(
 
 def test_one_with_output_init_and_one_with_episode_end_reach_every_nested_config():
     from thesis_repro import configs
-    from thesis_repro.experiments import exp_output_init_latent, exp_reward_cause
+    from thesis_repro.experiments.exp_output_init_latent import experiment as \
+        exp_output_init_latent
+    from thesis_repro.experiments.exp_reward_cause import experiment as exp_reward_cause
     drawn = configs.with_output_init(exp_5_2_1.Config(), "truncated_normal")  # Table 5.2
     assert {t.output_init for t in drawn.training.values()} == {"truncated_normal"}
     assert drawn.experience == exp_5_2_1.Config().experience  # nothing else moves

@@ -44,20 +44,23 @@ class Experiment:
 _EXP = "thesis_repro.experiments."
 # Every experiment of the thesis (Ch 5, App E) and beyond it, in the order `all` runs them.
 EXPERIMENTS = (
-    Experiment("5.2.1", _EXP + "exp_5_2_1", swept=True,
+    Experiment("5.2.1", _EXP + "exp_5_2_1.experiment", swept=True,
                unit="a setting, e.g. fixed_3x3_2_rooms"),
-    Experiment("5.2.2", _EXP + "exp_5_2_2", requires=("5.2.1",), plans_in_learned_worlds=True,
-               swept=True, unit="a maze, e.g. 3x3_2_rooms, or its unseen_3x3_2_rooms"),
-    Experiment("5.2.3", _EXP + "exp_5_2_3", unit="a model, e.g. seed_1/gnn"),
-    Experiment("5.2.4", _EXP + "exp_5_2_4", requires=("5.2.3",),
+    Experiment("5.2.2", _EXP + "exp_5_2_2.experiment", requires=("5.2.1",),
+               plans_in_learned_worlds=True, swept=True,
+               unit="a maze, e.g. 3x3_2_rooms, or its unseen_3x3_2_rooms"),
+    Experiment("5.2.3", _EXP + "exp_5_2_3.experiment", unit="a model, e.g. seed_1/gnn"),
+    Experiment("5.2.4", _EXP + "exp_5_2_4.experiment", requires=("5.2.3",),
                plans_in_learned_worlds=True, unit="a DQN, e.g. seed_1/gnn"),
-    Experiment("E", _EXP + "exp_appendix_e", swept=True,
+    Experiment("E", _EXP + "exp_appendix_e.experiment", swept=True,
                unit="a loss variant, cswm or thesis"),
-    Experiment("output_init", _EXP + "exp_output_init", plans_in_learned_worlds=True,
-               swept=True, unit="a setting, e.g. random_3x3_2_rooms"),  # beyond the thesis
-    Experiment("output_init_latent", _EXP + "exp_output_init_latent",
+    Experiment("output_init", _EXP + "exp_output_init.experiment",
+               plans_in_learned_worlds=True, swept=True,  # beyond the thesis
+               unit="a setting, e.g. random_3x3_2_rooms"),
+    Experiment("output_init_latent", _EXP + "exp_output_init_latent.experiment",
                plans_in_learned_worlds=True, unit="an init and model, e.g. drawn/seed_1/gnn"),
-    Experiment("reward_cause", _EXP + "exp_reward_cause", plans_in_learned_worlds=True,
+    Experiment("reward_cause", _EXP + "exp_reward_cause.experiment",
+               plans_in_learned_worlds=True,
                unit="a condition, seed and setting, e.g. drawn/seed_2/random_5x5_2_rooms"),
     Experiment("claims", "thesis_repro.claims.experiment",  # the ledger of Ch 6-7: last
                requires=("5.2.1", "5.2.2", "5.2.3", "5.2.4")),

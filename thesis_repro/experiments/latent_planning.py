@@ -16,6 +16,7 @@ from thesis_repro import configs, seeding, statistics
 from thesis_repro.agents import DQNAgent, train
 from thesis_repro.envs.minigrid import MiniGridMaze
 from thesis_repro.experiments import latent_models
+from thesis_repro.experiments.common.planning_result import PlanningResult
 from thesis_repro.experiments.latent_models import StoredLatentModels, unit_name
 from thesis_repro.models.evaluation import reward_scores
 from thesis_repro.planning import EncodedWorld, LatentWorld, Replayed, value_iteration
@@ -64,7 +65,7 @@ class AgentJob:
         return self.config.dqn.episodes
 
     def __call__(self):
-        return plan_and_score(self)
+        return plan_and_score(self).to_json()
 
 
 def return_gap(predicted, true, window):
@@ -121,8 +122,8 @@ def plan_and_score(job):
     scores = dict(evaluation.scores, every_start=starts, reward_model=rewards, return_gap=gap,
                   optimal_return=optimal_return(maze, v_star, dqn.gamma),
                   episodes_shorter_than_cap=shorter)
-    return {"scores": scores, "history": history, "maps": evaluation.maps,
-            "training_seconds": seconds}
+    return PlanningResult(scores=scores, history=history, maps=evaluation.maps,
+                          training_seconds=seconds)
 
 
 SUMMARISED = {  # number over seeds -> how to read it from one unit's scores

@@ -17,6 +17,7 @@ from thesis_repro.agents import DQNAgent, train
 from thesis_repro.envs import LAYOUTS, Maze, random_layout, step_cap
 from thesis_repro.envs.encoding import vector_state
 from thesis_repro.envs.maze import configuration_key
+from thesis_repro.experiments.common.planning_result import PlanningResult
 from thesis_repro.experiments.maze_models import StoredModels, setting_name
 from thesis_repro.models import KINDS
 from thesis_repro.models.swapped import SwappedParts
@@ -66,7 +67,8 @@ def world(maze, agent, models, episode_end):
 
 def train_and_score(maze, v_star, agent_kind, models, config, seed, names, log=None,
                     summary_dir=None):
-    """Train one DQN in its world and score it in the true maze against `v_star`."""
+    """Train one DQN in its world and score it in the true maze against `v_star`: its
+    `PlanningResult`."""
     planned_in = world(maze, agent_kind, models, config.episode_end)
     agent = DQNAgent(state_dim=vector_state(maze.state()[None]).shape[1],
                      num_actions=maze.action_space.n, config=config.dqn,
@@ -78,8 +80,8 @@ def train_and_score(maze, v_star, agent_kind, models, config, seed, names, log=N
     cap = step_cap(maze.size)  # greedy paths stop after 2 x cells steps
     evaluation = score(agent, TrueWorld(maze), planned_in, v_star, config.dqn.gamma, cap)
     agent.close()
-    return {"scores": evaluation.scores, "history": history, "maps": evaluation.maps,
-            "training_seconds": seconds}
+    return PlanningResult(scores=evaluation.scores, history=history, maps=evaluation.maps,
+                          training_seconds=seconds)
 
 
 class StoredSetting(object):
@@ -130,7 +132,7 @@ class UnseenJob:
                 for agent in self.agents:
                     row[agent] = train_and_score(
                         maze, v_star, agent, models, self.config, seed=self.seed,
-                        names=("unseen", self.layout_name, str(index), agent))["scores"]
+                        names=("unseen", self.layout_name, str(index), agent)).scores
                 rows.append(row)
                 self.log("unseen %s maze %d: reached %s" % (self.layout_name, index, ", ".join(
                     "%s %s" % (a, row[a]["reaches_target"]) for a in self.agents)))
