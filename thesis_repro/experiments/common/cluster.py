@@ -168,12 +168,21 @@ def run_relocated(job, staging, archives, revision):
 
 
 def node_numerics(numerics):
-    """How this node rounds: its fingerprints, mode and vector instructions."""
+    """How this node rounds: its fingerprints, mode and vector instructions. Measured once
+    per node, mode and revision of the code (a file in the node's `WORK_ROOT`), since
+    every worker of a node rounds alike."""
     from thesis_repro.experiments.common import run_records
-    return {"node": socket.gethostname(), "portable_numerics": portable_numerics.is_on(),
-            "numerics_fingerprint": numerics.fingerprint(),
-            "latent_numerics_fingerprint": numerics.latent_fingerprint(),
-            "vector_instructions": run_records.cpu()["vector_instructions"]}
+    from thesis_repro.experiments.common.json_files import read_json, write_json
+    portable = portable_numerics.is_on()
+    path = os.path.join(tempfile.gettempdir(), WORK_ROOT, "numerics-%s-%s.json" % (
+        "portable" if portable else "native", run_records.git_revision()))
+    if not os.path.isfile(path):
+        os.makedirs(os.path.dirname(path), exist_ok=True)
+        write_json(path, {"portable_numerics": portable,
+                          "numerics_fingerprint": numerics.fingerprint(),
+                          "latent_numerics_fingerprint": numerics.latent_fingerprint(),
+                          "vector_instructions": run_records.cpu()["vector_instructions"]})
+    return dict(read_json(path), node=socket.gethostname())
 
 
 def _listing(folder):

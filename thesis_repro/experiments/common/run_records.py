@@ -12,16 +12,20 @@ from thesis_repro.experiments.common import InputError
 from thesis_repro.experiments.common.json_files import REPOSITORY, read_json, to_jsonable
 
 # The distributions pinned in requirements.txt, recorded in every run record.
-PINNED = ("tensorflow", "graph-nets", "dm-sonnet", "tensorflow-probability", "cloudpickle",
-          "protobuf", "gym", "gym-minigrid", "numpy", "matplotlib", "pytest", "pytest-xdist",
-          "execnet", "h5py", "scikit-image", "scipy", "networkx", "imageio", "tifffile",
-          "PyWavelets")
+REQUIREMENTS = os.path.join(REPOSITORY, "requirements.txt")  # the pins, each `name==version`
+
+
+def pinned():
+    """The names of the distributions `requirements.txt` pins, in its order."""
+    with open(REQUIREMENTS) as handle:
+        return [line.split("==")[0].strip() for line in handle
+                if "==" in line and not line.lstrip().startswith("#")]
 
 
 def package_versions():
     """The installed version of every pinned distribution, and Python's."""
     versions = {"python": platform.python_version()}
-    for name in PINNED:
+    for name in pinned():
         try:
             versions[name] = pkg_resources.get_distribution(name).version
         except pkg_resources.DistributionNotFound:
