@@ -38,7 +38,7 @@ def test_every_interior_cell_is_reachable_and_walls_block():
 @pytest.mark.parametrize("cell, reward", [
     ((0, 0), -0.8), ((2, 1), -0.5), ((3, 4), -0.1), ((4, 3), -0.1), ((4, 4), 1.0)])
 def test_reward_of_eq_5_2_on_hand_picked_cells(cell, reward):
-    assert MiniGridMaze.reward(cell) == pytest.approx(reward)
+    assert MiniGridMaze().reward(cell) == pytest.approx(reward)
 
 
 def test_steps_follow_eq_5_2_and_end_at_the_goal():
@@ -47,7 +47,7 @@ def test_steps_follow_eq_5_2_and_end_at_the_goal():
     path = [RIGHT, RIGHT, RIGHT, RIGHT, DOWN, DOWN, DOWN]
     for action in path:
         image, reward, done, info = env.step(action)
-        assert not done and reward == pytest.approx(MiniGridMaze.reward(info["agent_pos"]))
+        assert not done and reward == pytest.approx(MiniGridMaze().reward(info["agent_pos"]))
     image, reward, done, info = env.step(DOWN)  # the 8th step of a shortest path
     assert (reward, done, info) == (1.0, True, {"agent_pos": (4, 4), "truncated": False})
     np.testing.assert_array_equal(image, env.observation_at((4, 4)))

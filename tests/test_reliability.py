@@ -338,7 +338,8 @@ def test_every_registered_gym_id_makes_its_environment():
     from thesis_repro.envs import LAYOUTS, registry
     from thesis_repro.envs.minigrid import MiniGridMaze
     from thesis_repro.envs.shapes import Shapes
-    assert len(registry.IDS) == len(LAYOUTS) + 2
+    from thesis_repro.envs.novel_rooms import NovelRoom
+    assert len(registry.IDS) == len(LAYOUTS) + 4
     for name, layout in LAYOUTS.items():
         env = gym.make(registry.maze_id(name))
         assert (env.size, env.target, tuple(env.obstacles)) == (
@@ -350,6 +351,11 @@ def test_every_registered_gym_id_makes_its_environment():
     shapes = gym.make("ThesisShapes-5x5-5objects-v0")
     assert isinstance(shapes, Shapes) and shapes.observation_space.shape == (50, 50, 3)
     assert "ShapesTrain-v0" not in registry.IDS
+    for env_id, objects in (("ThesisMiniGrid-5x5-movinggoal-v0", 2),
+                            ("ThesisMiniGrid-5x5-movinggoal-obstacle-v0", 3)):
+        room = gym.make(env_id)
+        assert isinstance(room, NovelRoom) and room.setting.objects == objects
+        assert room.reset().shape == (50, 50, 3)
 
 
 def test_workers_beyond_the_units_or_cores_are_not_started_and_hints_fit_the_path():

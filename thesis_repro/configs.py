@@ -170,3 +170,21 @@ SHAPES_LATENT = dataclasses.replace(
     reward_model=False,  # C-SWM learns no reward (the environment has none)
     distinct_rows=False,  # random scenes rarely repeat within a batch
 )
+
+
+@dataclasses.dataclass(frozen=True)
+class NovelRoomsConfig:
+    """Beyond the thesis: what the novel-scenario rooms hold out (envs/novel_rooms.py;
+    DEVIATIONS.md, "Novel scenarios"). Cells are (x, y) of the 5x5 interior, y down."""
+    # Never a goal in a training episode: a corner, two edges, the centre and one inside.
+    held_out_goals: Any = ((0, 0), (2, 0), (4, 2), (2, 2), (1, 3))
+    # K = 3: training goals with an obstacle beside them that no training episode pairs.
+    held_out_pairs: Any = (((4, 4), (3, 4)), ((0, 4), (0, 3)), ((3, 1), (3, 2)),
+                           ((1, 1), (2, 1)), ((4, 0), (4, 1)))
+    # K = 3: the obstacle of each held-out goal when it is scored (beside it, in its way).
+    obstacle_beside_held_out_goal: Any = (((0, 0), (1, 0)), ((2, 0), (2, 1)),
+                                          ((4, 2), (3, 2)), ((2, 2), (2, 3)),
+                                          ((1, 3), (1, 2)))
+
+
+NOVEL_ROOMS = NovelRoomsConfig()

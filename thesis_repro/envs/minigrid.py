@@ -1,9 +1,15 @@
-"""Environment 2 of the thesis: MiniGrid's empty 5x5 room seen as pixels (Sec 5.2.3, Fig 5.8)."""
+"""Environment 2 of the thesis: MiniGrid's empty 5x5 room seen as pixels (Sec 5.2.3, Fig 5.8).
+
+`MiniGridMaze()` is the thesis's room: the goal on (4, 4), the agent starting on (0, 0).
+Beyond the thesis, the same room with the goal on another cell, an obstacle MiniGrid draws
+and blocks (a `Ball`), and another start (`MiniGridMaze(goal, obstacle, start)`): one
+placement of the novel-scenario rooms (`envs/novel_rooms.py`).
+"""
 import gym
 import numpy as np
 from gym import spaces
 from gym_minigrid.envs import EmptyEnv
-from gym_minigrid.minigrid import Wall
+from gym_minigrid.minigrid import Ball, Goal
 from gym_minigrid.wrappers import RGBImgObsWrapper
 
 from thesis_repro.envs.maze import MOVES, check_action  # the maze's four moves, no turning
@@ -14,11 +20,12 @@ START, GOAL = (0, 0), (SIZE - 1, SIZE - 1)  # interior cells of Fig 5.8
 MAX_STEPS = 50  # Table 5.4 'Maximum steps per episode'
 REWARD_GOAL = 1.0  # Eq 5.2, reaching the terminal state
 AGENT_DIRECTION = 0  # the agent never turns: MiniGrid draws it facing right
+OBSTACLE_COLOUR = "blue"  # beyond the thesis: the obstacle, a MiniGrid Ball (DEVIATIONS.md)
 
 
-def distance_reward(cell):
+def distance_reward(cell, goal=GOAL):
     """Eq 5.2 off the goal: `-(|x - x_goal| + |y - y_goal|) / (width + height)`."""
-    return -(abs(cell[0] - GOAL[0]) + abs(cell[1] - GOAL[1])) / float(SIZE + SIZE)
+    return -(abs(cell[0] - goal[0]) + abs(cell[1] - goal[1])) / float(SIZE + SIZE)
 
 
 class MiniGridMaze(gym.Env):
@@ -27,11 +34,14 @@ class MiniGridMaze(gym.Env):
     ## Description
     MiniGrid's `EmptyEnv(size=7)`: a 5x5 interior, the goal on interior cell (4, 4), the
     agent starting on (0, 0). Cells are `(x, y)` in `0..4`, x to the right, y down.
+    `goal`, `obstacle` and `start` place them elsewhere (beyond the thesis): the goal is
+    moved in MiniGrid's grid, the obstacle is a MiniGrid `Ball` that the agent cannot
+    enter.
 
     ## Action space
     `Discrete(4)`: `0` left, `1` right, `2` up, `3` down (Sec 5.2.3: the four cardinal
     directions without turning). The agent keeps one direction, so each cell has exactly
-    one image; a wall blocks a move.
+    one image; a wall or the obstacle (what MiniGrid cannot overlap) blocks a move.
 
     ## Observation space
     `uint8 (50, 50, 3)`: MiniGrid's own rendering (`RGBImgObsWrapper(tile_size=10)`, 70x70)
@@ -39,7 +49,7 @@ class MiniGridMaze(gym.Env):
 
     ## Rewards (Eq 5.2)
     On the cell after the move: `+1` on reaching the goal, otherwise
-    `-(|x - 4| + |y - 4|) / 10`.
+    `-(|x - x_goal| + |y - y_goal|) / 10`.
 
     ## Termination
     `done` on reaching the goal (terminal) or after 50 steps (Table 5.4);
@@ -49,21 +59,38 @@ class MiniGridMaze(gym.Env):
 
     metadata = {"render.modes": ["rgb_array"]}
     terminal_threshold = 0.5  # a reward above it is the goal's: Eq 5.2 gives +1 or <= 0
-    # The grid as `Maze` describes one, so value iteration and the planning scores read both.
-    size, start, target = SIZE, START, GOAL
+    size = SIZE  # the grid as `Maze` describes one (with `start` and `target`), so that
+    # value iteration and the planning scores read both
 
-    def __init__(self):
+    def __init__(self, goal=GOAL, obstacle=None, start=START):
         self._minigrid = RGBImgObsWrapper(EmptyEnv(size=SIZE + 2), tile_size=TILE)
         self._minigrid.reset()
+        self.target, self.obstacle = self._check_cell(goal), obstacle
+        grid = self._minigrid.unwrapped.grid
+        if self.target != GOAL:
+            grid.set(GOAL[0] + 1, GOAL[1] + 1, None)
+            grid.set(self.target[0] + 1, self.target[1] + 1, Goal())
+        if obstacle is not None:
+            self.obstacle = self._check_cell(obstacle)
+            if self.obstacle == self.target:
+                raise ValueError("the obstacle cannot stand on the goal %r" % (self.target,))
+            grid.set(self.obstacle[0] + 1, self.obstacle[1] + 1, Ball(OBSTACLE_COLOUR))
+        self.start = self._check_free(start)
         self._images = {}
         self.action_space = spaces.Discrete(len(MOVES))
         self.observation_space = spaces.Box(0, 255, (SIZE * TILE, SIZE * TILE, 3), np.uint8)
         self.max_steps = MAX_STEPS
-        self.agent, self.steps, self.done = START, 0, False
+        self.agent, self.steps, self.done = self.start, 0, False
+
+    def _check_free(self, cell):
+        cell = self._check_cell(cell)
+        if cell == self.obstacle:
+            raise ValueError("the agent cannot stand on the obstacle %r" % (cell,))
+        return cell
 
     def observation_at(self, cell):
         """The image with the agent on `cell` (goal cell included); the episode is untouched."""
-        x, y = self._check_cell(cell)
+        x, y = self._check_free(cell)
         if (x, y) not in self._images:
             grid_env = self._minigrid.unwrapped
             grid_env.agent_pos, grid_env.agent_dir = (x + 1, y + 1), AGENT_DIRECTION
@@ -82,26 +109,26 @@ class MiniGridMaze(gym.Env):
                              % (SIZE - 1, cell))
         return x, y
 
-    @staticmethod
-    def free_cells():
-        """Every interior cell, in row-major order, goal included (the room has no obstacles)."""
-        return [(x, y) for y in range(SIZE) for x in range(SIZE)]
+    def free_cells(self):
+        """Every interior cell but the obstacle's, in row-major order, goal included."""
+        return [(x, y) for y in range(SIZE) for x in range(SIZE) if (x, y) != self.obstacle]
 
     def move(self, cell, action):
-        """Where `action` takes the agent from `cell`: MiniGrid's walls block it."""
+        """Where `action` takes the agent from `cell`: what MiniGrid cannot overlap (its
+        walls, the obstacle) blocks it."""
         dx, dy = MOVES[check_action(action)]
-        x, y = self._check_cell(cell)
-        if isinstance(self._minigrid.unwrapped.grid.get(x + dx + 1, y + dy + 1), Wall):
+        x, y = self._check_free(cell)
+        there = self._minigrid.unwrapped.grid.get(x + dx + 1, y + dy + 1)
+        if there is not None and not there.can_overlap():
             return (x, y)
         return (x + dx, y + dy)
 
-    @staticmethod
-    def reward(cell):
-        """Eq 5.2 on the cell after the move."""
-        return REWARD_GOAL if tuple(cell) == GOAL else distance_reward(cell)
+    def reward(self, cell):
+        """Eq 5.2 on the cell after the move, to this room's goal."""
+        return REWARD_GOAL if tuple(cell) == self.target else distance_reward(cell, self.target)
 
     def reset(self):
-        self.agent, self.steps, self.done = START, 0, False
+        self.agent, self.steps, self.done = self.start, 0, False
         return self.observation_at(self.agent)
 
     def step(self, action):
@@ -109,7 +136,7 @@ class MiniGridMaze(gym.Env):
             raise RuntimeError("the episode has ended (goal reached or 50 steps); call reset()")
         self.agent = self.move(self.agent, action)
         self.steps += 1
-        reached = self.agent == GOAL
+        reached = self.agent == self.target
         truncated = not reached and self.steps >= self.max_steps
         self.done = reached or truncated
         return self.observation_at(self.agent), self.reward(self.agent), self.done, \

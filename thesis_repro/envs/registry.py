@@ -3,6 +3,8 @@ registers them):
 
   ThesisMaze-3x3-norooms-v0 ... ThesisMaze-5x5-2rooms-v0   Environment 1 on each Fig 5.5 maze
   ThesisMiniGrid-5x5-v0                                    Environment 2, as `MiniGridMaze()`
+  ThesisMiniGrid-5x5-movinggoal-v0                         beyond the thesis: its goal moves
+  ThesisMiniGrid-5x5-movinggoal-obstacle-v0                and an obstacle too (novel_rooms)
   ThesisShapes-5x5-5objects-v0                             C-SWM's 2D shapes: 5 objects on 5x5
 
 C-SWM registers its own 2D shapes as `ShapesTrain-v0` and `ShapesEval-v0`; these ids do
@@ -24,6 +26,11 @@ IDS = dict(
     [(maze_id(name), ("thesis_repro.envs.maze:Maze", dict(layout)))
      for name, layout in LAYOUTS.items()] +
     [("ThesisMiniGrid-5x5-v0", ("thesis_repro.envs.minigrid:MiniGridMaze", {})),
+     ("ThesisMiniGrid-5x5-movinggoal-v0", ("thesis_repro.envs.novel_rooms:NovelRoom",
+                                           {"setting": "moving_goal", "seed": 0})),
+     ("ThesisMiniGrid-5x5-movinggoal-obstacle-v0", (
+         "thesis_repro.envs.novel_rooms:NovelRoom",
+         {"setting": "moving_goal_obstacle", "seed": 0})),
      ("ThesisShapes-%dx%d-%dobjects-v0" % (SIZE, SIZE, N_OBJECTS),
       ("thesis_repro.envs.shapes:Shapes", {"n_objects": N_OBJECTS, "size": SIZE,
                                            "seed": 0}))])  # env.seed(n) for another
