@@ -23,7 +23,8 @@ portable_numerics.switch_on()
 # The quick runs that build on no other quick run have a folder and an xdist group of their
 # own, so that either worker can build them; the others build on each other in one folder,
 # group `quick`.
-OWN_GROUP = ("quick_output_init", "quick_output_init_latent", "quick_reward_cause")
+OWN_GROUP = ("quick_output_init", "quick_output_init_latent", "quick_reward_cause",
+             "quick_novel")
 
 
 def quick_group(fixture):
@@ -112,6 +113,11 @@ def quick_output_init_latent(tmp_path_factory):
 @pytest.fixture(scope="session")
 def quick_reward_cause(tmp_path_factory):
     return quick_run(tmp_path_factory.mktemp("quick"), "reward_cause")  # its own models
+
+
+@pytest.fixture(scope="session")
+def quick_novel(tmp_path_factory):
+    return quick_run(tmp_path_factory.mktemp("quick"), "novel")  # its own models
 
 
 SWEEP = ["--experiment", "5.2.1", "--quick", "--seeds", "1-2"]  # stored in results/quick/seeds

@@ -44,14 +44,15 @@ STORED_FILES = {"5.2.1": ("metrics.json", "curves.json"),
                 "5.2.4": ("metrics.json", "histories.json", "maps.json"),
                 "E": ("metrics.json", "curves.json"),
                 "seeds": ("summary_5.2.1.json",), "output_init": ("metrics.json",),
-                "output_init_latent": ("metrics.json",), "reward_cause": ("metrics.json",)}
+                "output_init_latent": ("metrics.json",), "reward_cause": ("metrics.json",),
+                "novel": ("metrics.json", "curves.json")}
 # The reference moves only by the command that says it does (the Makefile's
 # quick-reference target: the quick sweep, then every experiment and their ledger).
 COMMANDS = {"seeds": "make quick-reference"}
 COMMAND = "make quick-reference (for experiment %s)"
 
 
-PIXEL_HALF = ("5.2.3", "5.2.4", "E", "output_init_latent")
+PIXEL_HALF = ("5.2.3", "5.2.4", "E", "output_init_latent", "novel")
 ACROSS_CPUS = Within("across CPUs, the pixel half: rel 2e-2, abs 2e-5", rel=2e-2,
                      absolute=2e-5)
 
@@ -93,7 +94,7 @@ FIXTURES = {"5.2.1": "quick_5_2_1", "5.2.2": "quick_5_2_2", "5.2.3": "quick_5_2_
             "5.2.4": "quick_5_2_4", "E": "quick_E", "seeds": "quick_seeds",
             "output_init": "quick_output_init",
             "output_init_latent": "quick_output_init_latent",
-            "reward_cause": "quick_reward_cause"}
+            "reward_cause": "quick_reward_cause", "novel": "quick_novel"}
 
 
 # Its tests ask for the quick runs by name (`request.getfixturevalue`), which the

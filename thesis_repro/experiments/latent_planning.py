@@ -4,6 +4,7 @@ ablation.
 
   Config, quick_config()   the settings: Table 5.5's DQN, one per 5.2.3 model
   AgentJob                 a unit: one DQN in one latent world, scored in MiniGrid
+  plan_in_room(...)        one DQN in the latent world of any room (novel placements too)
   SUMMARISED, summary_over_seeds   the numbers summarised over seeds
 """
 import dataclasses
@@ -91,36 +92,50 @@ def reward_model_scores(model, world):
 
 def plan_and_score(job):
     """Train the DQN in the latent world, then score its greedy policy in the real one."""
-    maze, dqn = MiniGridMaze(), job.config.dqn
     model = job.models.load(job.seed, job.kind)
     try:
-        latent = LatentWorld(maze, model, maze.terminal_threshold, job.config.episode_end)
-        real = EncodedWorld(maze, model)
-        replayed = Replayed(latent, real)  # the true return of every imagined episode
-        agent = DQNAgent(state_dim=latent.vector(latent.state).size,
-                         num_actions=maze.action_space.n, config=dqn,
-                         seed=seeding.derive_seed(job.seed, "dqn-init", job.kind))
-        summary_dir = os.path.join(job.out_dir, "tensorboard", job.name)
-        started = time.time()
-        history = train(agent, replayed, seeding.rng(job.seed, "dqn", job.kind),
-                        log=job.log, label=job.name,
-                        summary_dir=os.path.join(summary_dir, "dqn"))
-        seconds = time.time() - started  # the DQN's training, for run.json
-        history["true_returns"] = replayed.true_returns
-        with ScalarWriter(os.path.join(summary_dir, "replayed")) as scalars:
-            for episode, value in enumerate(replayed.true_returns, start=1):
-                scalars.write(episode, {"true_return": value})
-        v_star = value_iteration(maze, dqn.gamma)
-        evaluation = score(agent, real, latent, v_star, dqn.gamma, maze.max_steps)
-        starts = every_start(agent, real, maze.max_steps)
-        rewards = reward_model_scores(model, real)
-        agent.close()
+        return plan_in_room(MiniGridMaze(), model, job.config, job.seed, (job.kind,),
+                            job.name, job.log, os.path.join(job.out_dir, "tensorboard", job.name))
     finally:
         model.close()
-    gap = return_gap(history["returns"], history["true_returns"], job.config.gap_window)
+
+
+def plan_in_room(room, model, config, seed, streams, label, log, summary_dir):
+    """One DQN (Table 5.5) trained only inside `model`'s latent world of `room`, its
+    episodes started from encodings of the room's real images, then its greedy policy
+    scored in the real room against `room`'s exact V*: a `PlanningResult`.
+
+    Args:
+      room: a `MiniGridMaze` (the thesis's room, or a placement of envs/novel_rooms).
+      model: a `LatentWorldModel` of the room's objects.
+      config: a `Config` (its `dqn`, `episode_end` and `gap_window`).
+      seed, streams: the DQN's random streams derive from `seed` and these names.
+      label, log, summary_dir: its progress lines and TensorBoard folder.
+    """
+    dqn = config.dqn
+    latent = LatentWorld(room, model, room.terminal_threshold, config.episode_end)
+    real = EncodedWorld(room, model)
+    replayed = Replayed(latent, real)  # the true return of every imagined episode
+    agent = DQNAgent(state_dim=latent.vector(latent.state).size,
+                     num_actions=room.action_space.n, config=dqn,
+                     seed=seeding.derive_seed(seed, "dqn-init", *streams))
+    started = time.time()
+    history = train(agent, replayed, seeding.rng(seed, "dqn", *streams), log=log, label=label,
+                    summary_dir=os.path.join(summary_dir, "dqn"))
+    seconds = time.time() - started  # the DQN's training, for run.json
+    history["true_returns"] = replayed.true_returns
+    with ScalarWriter(os.path.join(summary_dir, "replayed")) as scalars:
+        for episode, value in enumerate(replayed.true_returns, start=1):
+            scalars.write(episode, {"true_return": value})
+    v_star = value_iteration(room, dqn.gamma)
+    evaluation = score(agent, real, latent, v_star, dqn.gamma, room.max_steps)
+    starts = every_start(agent, real, room.max_steps)
+    rewards = reward_model_scores(model, real)
+    agent.close()
+    gap = return_gap(history["returns"], history["true_returns"], config.gap_window)
     shorter = int(sum(n < dqn.max_steps for n in history["lengths"]))
     scores = dict(evaluation.scores, every_start=starts, reward_model=rewards, return_gap=gap,
-                  optimal_return=optimal_return(maze, v_star, dqn.gamma),
+                  optimal_return=optimal_return(room, v_star, dqn.gamma),
                   episodes_shorter_than_cap=shorter)
     return PlanningResult(scores=scores, history=history, maps=evaluation.maps,
                           training_seconds=seconds)

@@ -10,6 +10,7 @@ Sec 5.2.2 and 5.2.4 differ only in what they step:
 | `LearnedWorld` (5.2.2) | object positions, continuous | a learned `EnvironmentModel` |
 | `EncodedWorld` (5.2.4) | latent slots `E(o)` of the real image | MiniGrid itself (Eq 5.2) |
 | `LatentWorld` (5.2.4) | latent slots, from `E(o_0)` on | a learned `LatentWorldModel` |
+| `CellsWorld` (beyond) | the true cells of a room's objects | MiniGrid itself (Eq 5.2) |
 """
 import numpy as np
 
@@ -192,6 +193,39 @@ class LatentWorld(ModelStepped, EncodedWorld):
         cells, codes = self._cell_codes
         distances = np.linalg.norm(codes - self.vector(self.state)[None], axis=1)
         return tuple(cells[int(np.argmin(distances))])
+
+
+class CellsWorld(World):
+    """A room of Environment 2 seen as its objects' true cells (beyond the thesis: the
+    model-free baseline of the novel scenarios). The state is `[goal, (obstacle,) agent]`
+    as (x, y) rows, the agent last; MiniGrid moves the agent, Eq 5.2 rewards it.
+
+    `rooms` (optional) draws the room of every exploring start: `rooms(rng)` returns a
+    `MiniGridMaze`, so one DQN trains over many placements; without it the world keeps
+    `room`.
+    """
+
+    def __init__(self, room, rooms=None):
+        self.rooms = rooms
+        super(CellsWorld, self).__init__(room)
+
+    def state_at(self, cell):
+        objects = [self.maze.target] + ([self.maze.obstacle] if self.maze.obstacle else [])
+        return np.array(objects + [tuple(cell)], np.float32)
+
+    def start_cell(self, rng):
+        if self.rooms is not None:
+            self.maze = self.rooms(rng)
+        return super(CellsWorld, self).start_cell(rng)
+
+    def step(self, action):
+        after = self.maze.move(tuple(int(v) for v in self.state[-1]), action)
+        self.state = self.state_at(after)
+        return self.state, self.maze.reward(after), after == self.maze.target
+
+    @staticmethod
+    def vector(state):
+        return np.asarray(state, np.float32).ravel()
 
 
 class Replayed(object):

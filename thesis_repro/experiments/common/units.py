@@ -118,8 +118,9 @@ def _imap(function, jobs, workers):
                 except BrokenProcessPool:
                     raise UsageError(
                         "a worker process died (killed from outside, e.g. by the "
-                        "out-of-memory killer) while it ran %s; the finished units are "
-                        "kept: run the same command again to resume" % " or ".join(
+                        "out-of-memory killer, or it failed to start: see the lines "
+                        "above) while it ran %s; the finished units are kept: run the "
+                        "same command again to resume" % " or ".join(
                             "unit %s" % job.name for job in running.values()))
                 del running[future]
                 yield result

@@ -1,0 +1,114 @@
+"""How the novel-scenario experiment (exp_novel) plans and acts: 5.2.4's DQN planning in a learned latent world of
+each planned placement, and a model-free DQN of the real room (Sec 1.2's contrast).
+
+  PlanJob      a unit: one model's DQNs, one per planned placement (latent_planning)
+  BaselineJob  a unit: one model-free DQN (Fig 5.4) over the training placements, its
+               object cells as input, then run on every planned placement unchanged
+"""
+import dataclasses
+import os
+
+from thesis_repro import seeding
+from thesis_repro.agents import DQNAgent, train
+from thesis_repro.envs.novel_rooms import SETTINGS
+from thesis_repro.experiments.novel_training import (
+    checkpoint_dir, new_model, planned_placements, split_of)
+from thesis_repro.experiments.latent_planning import plan_in_room
+from thesis_repro.planning import CellsWorld, value_iteration
+from thesis_repro.planning.evaluation import every_start, score
+from thesis_repro.progress import Progress
+
+
+def outcome(scores):
+    """What the README's tables read of one placement's DQN: success and shortest paths
+    from every start cell, and the value error against the placement's V*."""
+    return {"success_rate": scores["every_start"]["success_rate"],
+            "optimal_path_rate": scores["every_start"]["optimal_path_rate"],
+            "value_mae": scores["value_mae"]}
+
+
+@dataclasses.dataclass(frozen=True)
+class PlanJob:
+    """A unit: a DQN in the latent world of each planned placement, one model's."""
+    setting: str
+    kind: str
+    seed: int
+    config: object
+    out_dir: str  # the run's staging folder, which holds the model's checkpoint
+    log: Progress
+
+    @property
+    def unit(self):
+        return "%s/seed_%d/%s" % (self.setting, self.seed, self.kind)
+
+    @property
+    def name(self):
+        return self.unit + "/planning"
+
+    @property
+    def cost(self):
+        return self.config.planning.dqn.episodes * len(
+            planned_placements(self.config, SETTINGS[self.setting]))
+
+    def __call__(self):
+        setting = SETTINGS[self.setting]
+        model = new_model(self.config, setting, self.kind, seed=0)
+        out = {}
+        try:
+            model.restore(checkpoint_dir(self.out_dir, self.unit))
+            for placement in planned_placements(self.config, setting):
+                result = plan_in_room(
+                    placement.room(), model, self.config.planning, self.seed,
+                    (self.setting, self.kind, placement.name), "%s %s" % (
+                        self.unit, placement.name), self.log,
+                    os.path.join(self.out_dir, "tensorboard", self.unit, placement.name))
+                out[placement.name] = dict(outcome(result.scores),
+                                           split=split_of(setting, placement))
+        finally:
+            model.close()
+        return out
+
+
+@dataclasses.dataclass(frozen=True)
+class BaselineJob:
+    """A unit: the model-free DQN of one setting and seed."""
+    setting: str
+    seed: int
+    config: object
+    log: Progress
+
+    @property
+    def unit(self):
+        return "%s/seed_%d/model_free" % (self.setting, self.seed)
+
+    @property
+    def name(self):
+        return self.unit
+
+    @property
+    def cost(self):
+        return self.config.baseline.episodes
+
+    def __call__(self):
+        setting, dqn = SETTINGS[self.setting], self.config.baseline
+        first = setting.training_placements()[0].room()
+        world = CellsWorld(first, rooms=setting.draw)  # a drawn room every episode
+        agent = DQNAgent(state_dim=world.vector(world.state).size,
+                         num_actions=first.action_space.n, config=dqn,
+                         seed=seeding.derive_seed(self.seed, "model-free-init", self.setting))
+        train(agent, world, seeding.rng(self.seed, "model-free", self.setting), log=self.log,
+              label=self.unit)
+        out = {p.name: dict(acted(agent, p.room(), dqn.gamma), split=split_of(setting, p))
+               for p in planned_placements(self.config, setting)}
+        agent.close()
+        return out
+
+
+def acted(agent, room, gamma):
+    """The trained agent's greedy policy in `room`, learning nothing more (it only acts):
+    `outcome` against the room's V*."""
+    world = CellsWorld(room)
+    v_star = value_iteration(room, gamma)
+    evaluation = score(agent, world, world, v_star, gamma, room.max_steps)
+    return outcome(dict(evaluation.scores, every_start=every_start(agent, world,
+                                                                   room.max_steps)))
