@@ -371,9 +371,11 @@ def sweep_at_once(args, ids, root, log):
 
     def finished(label):
         done.append(int(label.split()[-1]))
+        # With --overwrite the other seeds' folders may still hold the runs being replaced.
+        summarised = tuple(s for s in args.seeds if s in done) if args.overwrite else args.seeds
         for i in ids:
             module = load(i)
-            seeds.write_summary(root, seeds.summary(module, root, args.seeds, args.quick,
+            seeds.write_summary(root, seeds.summary(module, root, summarised, args.quick,
                                                     run_config(module, args)))
         log("seeds: %d of %d done (%s), summaries in %s: %s" % (
             len(done), len(args.seeds), ", ".join(map(str, done)),

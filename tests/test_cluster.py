@@ -181,7 +181,7 @@ def test_a_unit_on_a_node_reads_and_writes_only_its_own_copies(tmp_path, monkeyp
     for folder in (staging, inputs):
         folder.rename(str(folder) + "-away")
     monkeypatch.setattr(cluster, "node_numerics", lambda numerics: {"node": "here"})
-    reply = cluster.run_relocated(job, str(staging), archives, "abc")
+    reply = cluster.run_relocated(job, str(staging), archives)
     assert reply["result"]["read"] == "hello"
     assert not reply["result"]["cwd"].startswith(str(tmp_path))  # a folder of its own
     back = tmp_path / "back"

@@ -1,5 +1,6 @@
-"""How the novel-scenario experiment (exp_novel) plans and acts: 5.2.4's DQN planning in a learned latent world of
-each planned placement, and a model-free DQN of the real room (Sec 1.2's contrast).
+"""How the novel-scenario experiment (exp_novel) plans and acts: 5.2.4's DQN planning in a
+learned latent world of each planned placement, and a model-free DQN of the real room
+(Sec 1.2's contrast).
 
   PlanJob      a unit: one model's DQNs, one per planned placement (latent_planning)
   BaselineJob  a unit: one model-free DQN (Fig 5.4) over the training placements, its

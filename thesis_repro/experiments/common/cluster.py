@@ -127,18 +127,18 @@ def work_folder(staging, name):
     return os.path.join(tempfile.gettempdir(), WORK_ROOT, key)
 
 
-def run_relocated(job, staging, archives, revision):
+def run_relocated(job, staging, archives):
     """On a node: `job` on local copies of its folders, in a working folder of its own.
 
     Args:
       job: the unit, its paths the driver's.
       staging: the driver's staging folder (where the unit writes).
       archives: `((driver's folder, archive bytes), ...)`, the staging folder first.
-      revision: the driver's git revision (the node's own is recorded beside it).
 
     Returns:
       `{"result", "files", "seconds", "git_revision", "numerics"}`: `files` is an archive
-      of what the unit wrote into the staging folder, its `partial_dir` left out.
+      of what the unit wrote into the staging folder, its `partial_dir` left out;
+      `git_revision` and `numerics` are the node's.
     """
     from thesis_repro.experiments.common import run_records
     from thesis_repro.models import numerics
@@ -152,7 +152,8 @@ def run_relocated(job, staging, archives, revision):
         shipped[folder] = {path: _stamp(os.path.join(copy, path))
                            for path in unpack(data, copy)}
     here = os.getcwd()
-    os.chdir(work)  # a path that escaped relocation cannot reach the driver's folders
+    os.chdir(work)  # a relative path that escaped relocation lands here, not in the
+    # driver's working folder (an absolute one would not: relocation must catch it)
     try:
         started = time.time()
         result = relocated(job, moves)()
@@ -161,8 +162,7 @@ def run_relocated(job, staging, archives, revision):
         os.chdir(here)
     written = _written(moves[staging], shipped[staging])
     reply = {"result": result, "files": written, "seconds": seconds,
-             "git_revision": run_records.git_revision(), "driver_git_revision": revision,
-             "numerics": node_numerics(numerics)}
+             "git_revision": run_records.git_revision(), "numerics": node_numerics(numerics)}
     shutil.rmtree(work, ignore_errors=True)
     return reply
 
@@ -207,7 +207,7 @@ def _written(folder, shipped):
     return buffer.getvalue()
 
 
-def imap(jobs, staging, inputs, revision):
+def imap(jobs, staging, inputs):
     """Run `jobs` as Ray tasks, yielding each one's reply (`run_relocated`) with its job,
     as each finishes; the tasks still running are cancelled on any end (Ctrl-C, an error).
 
@@ -216,7 +216,7 @@ def imap(jobs, staging, inputs, revision):
     import ray
     archives = tuple((folder, ray.put(data)) for folder, data in ship(staging, inputs))
     task = ray.remote(num_cpus=1, max_retries=RETRIES)(_task)
-    running = {task.remote(job, staging, archives, revision): job for job in jobs}
+    running = {task.remote(job, staging, archives): job for job in jobs}
     try:
         while running:
             done, _ = ray.wait(list(running), num_returns=1)
@@ -227,8 +227,8 @@ def imap(jobs, staging, inputs, revision):
             ray.cancel(reference, force=True)
 
 
-def _task(job, staging, archives, revision):
+def _task(job, staging, archives):
     """The Ray task: the archives arrive as references inside a tuple, so get them here."""
     import ray
     return run_relocated(job, staging, tuple((folder, ray.get(reference))
-                                             for folder, reference in archives), revision)
+                                             for folder, reference in archives))

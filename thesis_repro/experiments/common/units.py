@@ -130,12 +130,12 @@ def _imap(function, jobs, workers):
         executor.shutdown(wait=True)
 
 
-def _on_cluster(context, jobs, revision):
+def _on_cluster(context, jobs):
     """The jobs as Ray tasks (`cluster.imap`), yielding each name as it finishes: the
     driver unpacks the files the unit wrote into its staging folder and keeps the unit's
     JSON, with the revision and the numerics of the node it ran on."""
     from thesis_repro.experiments.common import cluster
-    for job, reply in cluster.imap(jobs, context.out_dir, context.inputs.values(), revision):
+    for job, reply in cluster.imap(jobs, context.out_dir, context.inputs.values()):
         cluster.unpack(reply["files"], context.out_dir)
         write_json(_unit_path(context.out_dir, job.name), {
             "name": job.name, "result": reply["result"], "git_revision": reply["git_revision"],
@@ -239,7 +239,7 @@ def run_units(context, jobs):
     costs = {job.name: job.cost for job in todo}
     done, started = 0.0, time.time()
     if context.cluster:
-        names = _on_cluster(context, todo, git_revision())
+        names = _on_cluster(context, todo)
     else:
         names = _imap(functools.partial(_run_unit, out_dir=context.out_dir,
                                         revision=git_revision()), todo, workers)
