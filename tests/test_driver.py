@@ -95,7 +95,7 @@ class _Drawn(object):
         self.figures = {}
         original = matplotlib.figure.Figure.savefig
 
-        self.unlabelled = {}
+        self.unlabelled, self.buried = {}, {}
 
         def savefig(figure, path, **kwargs):
             name = os.path.splitext(os.path.basename(str(path)))[0]
@@ -103,6 +103,7 @@ class _Drawn(object):
                                   + len(ax.patches) for ax in figure.axes]
             self.unlabelled[name] = [problem for ax in figure.axes
                                      for problem in _unlabelled(ax)]
+            self.buried[name] = [text for ax in figure.axes for text in _buried(ax)]
             return original(figure, path, **kwargs)
         monkeypatch.setattr(matplotlib.figure.Figure, "savefig", savefig)
 
@@ -121,6 +122,13 @@ def _unlabelled(ax):
         return [] if ax.get_title().strip() else ["image panel without a title"]
     return ["%s axis without a label (%r)" % (axis, ax.get_title()) for axis, label in (
         ("x", ax.get_xlabel()), ("y", ax.get_ylabel())) if not label.strip()]
+
+
+def _buried(ax):
+    """The texts of `ax` that a line or arrow is drawn over (z-order), as written."""
+    drawn = [a.get_zorder() for a in list(ax.lines) + [c for c in ax.collections
+                                                        if hasattr(c, "U")]]  # quivers
+    return [t.get_text() for t in ax.texts if drawn and max(drawn) >= t.get_zorder()]
 
 
 def _inked_share(path):
@@ -167,6 +175,7 @@ def test_plot_only_redraws_every_figure_byte_for_byte_and_each_draws_its_data(
         assert all(count > 0 for count in artists), (name, artists)  # no empty panel
         assert _inked_share(folder / (name + ".png")) > 0.03, name  # not a blank canvas
         assert drawn.unlabelled[name] == [], name  # every axis and colour bar named
+        assert drawn.buried[name] == [], name  # no path drawn over a written value
     originals = sorted(original.glob("*.png"))
     assert len(originals) == len(names)
     for path in originals + [original / "summary.md"]:

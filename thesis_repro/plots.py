@@ -8,6 +8,7 @@ An experiment's `figures.py` registers its figures as `FIGURES = {name: draw}`, 
 import matplotlib
 
 matplotlib.use("Agg")
+import matplotlib.patheffects  # noqa: E402
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
@@ -72,9 +73,15 @@ def value_range(grids, target):
     return float(min(values)), float(max(values))
 
 
+PATH_ZORDER = 4  # paths and their arrows (`path_line`) lie under every written value
+TEXT_ZORDER = 6
+HALO = [matplotlib.patheffects.withStroke(linewidth=2.5, foreground="white")]
+
+
 def value_map(ax, grid, start, target, low, high, title, target_label="T"):
     """A heat map of one value grid `[y, x]` (NaN: obstacle, black) on the colour scale
-    `[low, high]`: each cell's value written in it, the start `S` and the target marked
+    `[low, high]`: each cell's value written in it, above the paths and on a white halo
+    so that a path under it does not change how it reads, the start `S` and the target marked
     inside their cells, and the target drawn as terminal (grey, no value: the episode ends
     there, so no Q-value of it is trained). Returns the image for `colour_bar`."""
     size = grid.shape[0]
@@ -90,16 +97,17 @@ def value_map(ax, grid, start, target, low, high, title, target_label="T"):
     for y in range(size):
         for x in range(size):
             if np.isfinite(shown[y, x]):
-                shade = (shown[y, x] - low) / max(high - low, 1e-9)
                 ax.text(x, y + 0.3, "%.2f" % shown[y, x], ha="center", va="center",
-                        fontsize=font, color="black" if shade > 0.6 else "white", zorder=2)
-    ax.text(tx, ty + 0.3, "terminal", ha="center", va="center", fontsize=font - 1, zorder=2)
+                        fontsize=font, color="black", zorder=TEXT_ZORDER,
+                        path_effects=HALO)
+    ax.text(tx, ty + 0.3, "terminal", ha="center", va="center", fontsize=font - 1,
+            zorder=TEXT_ZORDER, path_effects=HALO)
     for (x, y), colour, label in ((start, "tab:red", "S"), (target, "tab:green",
                                                             target_label)):
         ax.add_patch(plt.Rectangle((x - 0.44, y - 0.44), 0.88, 0.88, fill=False,
                                    edgecolor=colour, linewidth=3, zorder=3))
         ax.text(x - 0.38, y - 0.38, label, color=colour, fontsize=10, weight="bold",
-                ha="left", va="top", zorder=3)
+                ha="left", va="top", zorder=TEXT_ZORDER)
     ax.set_title(title, fontsize=9)
     cell_axes(ax, size)
     return image
@@ -112,13 +120,13 @@ def path_line(ax, path, colour, label, linestyle="-", width=2.5, offset=0.0):
     the path comes back to a cell ("loops, 50 steps"), else None."""
     xy = np.asarray(path, dtype=np.float64).reshape(-1, 2) + offset
     ax.plot(xy[:, 0], xy[:, 1], linestyle, color=colour, linewidth=width, label=label,
-            zorder=4)
+            zorder=PATH_ZORDER)
     steps = np.diff(xy, axis=0)
     moving = np.abs(steps).sum(axis=1) > 0
     if moving.any():
         ax.quiver(xy[:-1][moving, 0], xy[:-1][moving, 1], steps[moving, 0],
                   steps[moving, 1], color=colour, angles="xy", scale_units="xy", scale=1,
-                  width=0.008, headwidth=4, headlength=4, zorder=5)
+                  width=0.008, headwidth=4, headlength=4, zorder=PATH_ZORDER + 1)
     if len({tuple(p) for p in np.round(xy, 6)}) < len(xy):
         return "loops, %d steps" % (len(xy) - 1)
     return None
