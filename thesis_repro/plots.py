@@ -50,6 +50,20 @@ def cell_axes(ax, size):
     ax.set_ylabel(CELL_AXES[1])
 
 
+# The latent models' loss terms (Eq 4.6, 4.7, 5.3), in drawing order: the total last and
+# dashed, so that where it equals one term (the hinge) both stay visible.
+TERM_STYLES = {"hinge": ("tab:green", "hinge", "-"), "positive": ("tab:blue", "positive", "-"),
+               "reward": ("tab:red", "reward", "-"), "total": ("black", "total", "--")}
+
+
+def term_lines(terms, total_label="total"):
+    """`loss_panel`'s curves of a latent model's loss terms `{term: per-epoch values}`, each
+    term it has in `TERM_STYLES`'s order and style."""
+    return [(terms[term], dict(color=colour, linestyle=style,
+                               label=total_label if term == "total" else label))
+            for term, (colour, label, style) in TERM_STYLES.items() if term in terms]
+
+
 def loss_panel(ax, curves, ylabel, title, log=True):
     """Per-epoch curves `[(values, {'color', 'linestyle', 'label'}), ...]` on one axis,
     the quantity named on y, the legend outside the frame."""

@@ -19,8 +19,6 @@ from thesis_repro.models import representation
 
 plt = plots.plt
 KIND_LABELS = {"gnn": "GNN", "nn": "object-oriented NN"}
-TERM_STYLES = {"total": ("black", "total (Eq 5.3)"), "positive": ("tab:blue", "positive"),
-               "hinge": ("tab:green", "hinge"), "reward": ("tab:red", "reward")}
 SLOT_COLOURS = ("tab:orange", "tab:purple", "tab:cyan", "tab:olive", "tab:pink")
 MIN_SPAN = 1.0  # Fig 6.14b's axes span at least this much of the latent space
 COINCIDE = 0.02  # Fig 6.14b: nodes nearer than this (in latent units) are drawn apart
@@ -103,8 +101,7 @@ def draw_curves(out_dir, kind, path):
     best = read_json(os.path.join(out_dir, "metrics.json"))["seed_%d/%s" % (seed, kind)][
         "best_epoch"]
     fig, ax = plt.subplots(figsize=(9, 4.5))
-    plots.loss_panel(ax, [(curves[term], dict(color=colour, label=label))
-                          for term, (colour, label) in TERM_STYLES.items()],
+    plots.loss_panel(ax, plots.term_lines(curves, "total (Eq 5.3)"),
                      "loss (mean over the epoch's batches)",
                      "Training curves, %s environment model (seed %d)" % (KIND_LABELS[kind],
                                                                          seed))

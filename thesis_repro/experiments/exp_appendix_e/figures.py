@@ -24,8 +24,6 @@ from thesis_repro.experiments import authors_cswm as authors
 plt = plots.plt
 VARIANT_LABELS = {"cswm": "C-SWM's loss (0.5/sigma^2, negative against z_t)",
                   "thesis": "Eq 4.6 as printed"}
-TERM_STYLES = {"total": ("black", "total"), "positive": ("tab:blue", "positive"),
-               "hinge": ("tab:green", "hinge")}
 DIRECTION_LABELS = ("up", "right", "down", "left")
 
 
@@ -140,12 +138,12 @@ def draw_curves(out_dir, path):
     for variant, terms in curves.items():
         panels.append(("(%s) ours: %s" % ("abc"[len(panels) + (theirs is None)],
                                           VARIANT_LABELS[variant]),
-                       [(values, dict(color=TERM_STYLES[term][0], label=TERM_STYLES[term][1]))
-                        for term, values in terms.items()]))
+                       plots.term_lines(terms)))
     fig, axes = plt.subplots(1, len(panels), figsize=(6.2 * len(panels), 4.4), squeeze=False,
                              sharey=True)
     for ax, (title, lines) in zip(axes[0], panels):
         plots.loss_panel(ax, lines, "loss (mean over the epoch's batches)", title)
+        ax.tick_params(axis="y", labelleft=True)  # one scale, read off every panel
     config = read_json(os.path.join(out_dir, "run.json"))["config"]
     title = "Fig E.5: training losses on 2D shapes, %d episodes of %d steps" % (
         config["train_episodes"], config["train_steps"])
