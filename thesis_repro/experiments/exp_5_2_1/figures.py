@@ -35,10 +35,19 @@ OBJECT_MARKERS = {"agent": dict(s=14, alpha=0.35, zorder=2, marker="o"),
                                  linewidths=1.3),
                   "obstacle": dict(s=90, zorder=3, marker="s", facecolors="none",
                                    linewidths=1.3)}
-TRUE_MARKER = dict(s=50, marker="+", color="grey", linewidths=1.0, zorder=5,
-                   label="true positions")
-CURVE_LABELS = {"train_loss": ("training loss, sum over batches", "a) training loss"),
-                "test_error": ("test MSE (whole test set)", "b) test error")}
+TRUE_MARKER = dict(s=260, marker="o", facecolors="none", edgecolors="grey", linewidths=1.2,
+                   zorder=1, label="true position (ring, under the predictions)")
+CURVE_LABELS = {"train_loss": ("training loss, sum over batches", "training loss"),
+                "test_error": ("test MSE (whole test set)", "test error")}
+LEGEND_INCHES = 0.8  # under the panels of Fig 6.2 and F.5: their one legend, two rows
+SHOWN_ERROR = 0.1  # Fig F.5 joins a prediction to its truth beyond this (cells)
+CONSTANT_STYLE = dict(color="tab:red", linestyle=":", linewidth=1.2,
+                      label="reward: MSE of the best constant (test-set variance)")
+
+
+def _letter(axes, ax):
+    """`(a)`, `(b)`, ... of `ax` among `axes`, row by row, as the thesis letters panels."""
+    return "(%s)" % "abcdefgh"[list(axes.reshape(-1)).index(ax)]
 
 
 def _layouts_of(out_dir, regime, size):
@@ -84,13 +93,19 @@ def draw_curves(out_dir, regime, size, path):
     fig, axes = plt.subplots(len(names), 2, figsize=(13, 3.8 * len(names)), squeeze=False)
     for row, name in enumerate(names):
         for col, (key, (ylabel, title)) in enumerate(CURVE_LABELS.items()):
+            ax = axes[row, col]
             lines = [(history["%s_%s" % (key, part)], dict(
                 linestyle=style, color=KIND_COLOURS[kind],
                 label="%s %s" % (KIND_LABELS[kind], part)))
                 for kind, history in curves[setting_name(regime, name)].items()
                 for part, style in PART_STYLES.items()]
-            plots.loss_panel(axes[row, col], lines, ylabel, "%s: %s, %s maze" % (
-                title, name.replace("_", " "), regime))
+            plots.loss_panel(ax, lines, ylabel, "%s %s: %s, %s maze" % (
+                _letter(axes, ax), title, name.replace("_", " "), regime))
+            if key == "test_error":  # where a reward model that learned nothing flattens
+                rewards = load_buffer(os.path.join(out_dir, "data", setting_name(
+                    regime, name) + "_test.npz"))["rewards"]
+                ax.axhline(float(np.var(rewards)), **CONSTANT_STYLE)
+                plots.legend_outside(ax)
     fig.tight_layout()
     plots.save(fig, path)
 
@@ -98,22 +113,24 @@ def draw_curves(out_dir, regime, size, path):
 def draw_predictions(out_dir, regime, size, path):
     """Fig 6.2, 6.7, 6.9, F.2: predicted next position of every object of every test sample."""
     names = _layouts_of(out_dir, regime, size)
-    fig, axes = plt.subplots(len(names), 2, figsize=(11, 4.6 * len(names)), squeeze=False)
+    fig, axes = plt.subplots(len(names), 2, figsize=(10, 4.6 * len(names) + LEGEND_INCHES),
+                             squeeze=False)
     for row, name in enumerate(names):
         setting = setting_name(regime, name)
         for col, kind in enumerate(KINDS):
             ax = axes[row, col]
             test, predicted, _ = _load(out_dir, setting, kind)
             true = test["next_states"].reshape(-1, 2)
+            ax.scatter(true[:, 0], true[:, 1], **TRUE_MARKER)
             for index, obj in enumerate(_object_kinds(predicted.shape[1])):
                 _predicted(ax, predicted[:, index], obj)
-            ax.scatter(true[:, 0], true[:, 1], **TRUE_MARKER)
             _grid(ax, size)
-            _object_legend(ax)
-            ax.set_title("%s, %s maze, %s transition model"
-                         % (name.replace("_", " "), regime, KIND_LABELS[kind]), fontsize=10)
+            ax.set_title("%s %s, %s maze, %s transition model" % (
+                _letter(axes, ax), name.replace("_", " "), regime, KIND_LABELS[kind]),
+                fontsize=10)
     _shared_limits(axes.reshape(-1), size)
-    fig.tight_layout()
+    _object_legend(fig, axes)
+    fig.tight_layout(rect=(0, LEGEND_INCHES / fig.get_size_inches()[1], 1, 1))
     plots.save(fig, path)
 
 
@@ -125,11 +142,15 @@ def _predicted(ax, points, obj):
     ax.scatter(points[:, 0], points[:, 1], label="predicted " + obj, **style)
 
 
-def _object_legend(ax):
-    """One legend entry per object kind (each object was drawn with its own call)."""
-    handles, labels = ax.get_legend_handles_labels()
-    unique = dict(zip(labels, handles))
-    plots.legend_outside(ax, handles=list(unique.values()), labels=list(unique.keys()))
+def _object_legend(fig, axes):
+    """One legend for the figure, under its panels: an entry per object kind and the true
+    positions (each object was drawn with its own call, in every panel)."""
+    unique = {}
+    for ax in axes.reshape(-1):
+        handles, labels = ax.get_legend_handles_labels()
+        unique.update(zip(labels, handles))
+    plots.legend_below(fig, list(unique.values()), list(unique.keys()),
+                       ncol=min(3, len(unique)))
 
 
 def _draw_maze(ax, layout):
@@ -170,31 +191,36 @@ def draw_outliers(out_dir, path, setting="fixed_3x3_2_rooms"):
 
 
 def draw_errors(out_dir, path, settings=("random_3x3_2_rooms", "random_5x5_2_rooms")):
-    """Fig F.5: every true next position joined to its prediction (random 2-room mazes):
-    the joining lines in orange under both, true positions hollow squares."""
+    """Fig F.5: every true next position (a grey ring) joined to its prediction (random
+    2-room mazes), the joining lines drawn above the markers where the error exceeds
+    `SHOWN_ERROR` cell (smaller errors hide inside the ring)."""
     curves = read_json(os.path.join(out_dir, "curves.json"))
     settings = [s for s in settings if s in curves]
-    fig, axes = plt.subplots(len(settings), 2, figsize=(11, 4.6 * len(settings)), squeeze=False)
+    fig, axes = plt.subplots(len(settings), 2, figsize=(10, 4.6 * len(settings) + LEGEND_INCHES),
+                             squeeze=False)
     for row, setting in enumerate(settings):
         size = layout_of(setting)["size"]
         for col, kind in enumerate(KINDS):
             ax = axes[row, col]
             test, predicted, _ = _load(out_dir, setting, kind)
-            true = test["next_states"]
-            xs = np.stack([true[..., 0].reshape(-1), predicted[..., 0].reshape(-1)])
-            ys = np.stack([true[..., 1].reshape(-1), predicted[..., 1].reshape(-1)])
-            ax.plot(xs, ys, color="tab:orange", linewidth=1.2, alpha=0.8, zorder=1)
-            ax.plot([], [], color="tab:orange", label="true to predicted")
-            for index, obj in enumerate(_object_kinds(true.shape[1])):
+            true, guess = test["next_states"].reshape(-1, 2), predicted.reshape(-1, 2)
+            ax.scatter(true[:, 0], true[:, 1], **TRUE_MARKER)
+            for index, obj in enumerate(_object_kinds(test["next_states"].shape[1])):
                 _predicted(ax, predicted[:, index], obj)
-            flat = true.reshape(-1, 2)
-            ax.scatter(flat[:, 0], flat[:, 1], **TRUE_MARKER)
+            wrong = np.abs(true - guess).max(axis=1) > SHOWN_ERROR
+            ax.plot(np.stack([true[wrong, 0], guess[wrong, 0]]),
+                    np.stack([true[wrong, 1], guess[wrong, 1]]), color="tab:orange",
+                    linewidth=1.2, zorder=4)
+            ax.plot([], [], color="tab:orange",
+                    label="true to predicted (more than %.1f cell apart)" % SHOWN_ERROR)
             _grid(ax, size)
-            _object_legend(ax)
-            ax.set_title("predicted states, %s, %s model"
-                         % (setting.replace("_", " "), KIND_LABELS[kind]), fontsize=10)
+            ax.set_title("%s predicted states, %s, %s model\n%d of %d positions more than "
+                         "%.1f cell off" % (_letter(axes, ax), setting.replace("_", " "),
+                                            KIND_LABELS[kind], int(wrong.sum()), len(wrong),
+                                            SHOWN_ERROR), fontsize=10)
         _shared_limits(axes[row], size)
-    fig.tight_layout()
+    _object_legend(fig, axes)
+    fig.tight_layout(rect=(0, LEGEND_INCHES / fig.get_size_inches()[1], 1, 1))
     plots.save(fig, path)
 
 
