@@ -169,24 +169,32 @@ def draw_outliers(out_dir, path, setting="fixed_3x3_2_rooms"):
         worst = int(np.argmax(np.square(predicted[:, -1] - test["next_states"][:, -1]).sum(-1)))
         true, guess = test["next_states"][worst], predicted[worst]
         _draw_maze(ax, layout)
-        for (tx, ty), (px, py) in zip(true, guess):
-            ax.plot([tx, px], [ty, py], color="tab:orange", zorder=1)
-        ax.scatter(true[:, 0], true[:, 1], color="tab:green", s=60, label="true", zorder=2)
+        ax.scatter(true[:, 0], true[:, 1], s=160, facecolors="none", edgecolors="tab:green",
+                   linewidths=1.5, label="true (ring)", zorder=2)
         ax.scatter(guess[:, 0], guess[:, 1], color="tab:blue", s=30, label="predicted",
                    zorder=3)
+        far = np.abs(true - guess).max(axis=1) > SHOWN_ERROR
+        ax.plot(np.stack([true[far, 0], guess[far, 0]]), np.stack([true[far, 1],
+                                                                   guess[far, 1]]),
+                color="tab:orange", zorder=4)
+        ax.plot([], [], color="tab:orange",
+                label="true to predicted (more than %.1f cell apart)" % SHOWN_ERROR)
         _grid(ax, layout["size"])
         before = tuple(int(v) for v in test["states"][worst, -1])
-        ax.scatter([before[0]], [before[1]], s=220, facecolors="none", edgecolors="tab:red",
-                   linewidths=2, label="agent before the move", zorder=4)
-        ax.set_title("%s: agent at %s moves %s; true agent %s,\npredicted (%.3f, %.3f), "
-                     "squared error %.1e" % (
-                         KIND_LABELS[kind], before, ACTION_NAMES[test["actions"][worst]],
+        ax.scatter([before[0]], [before[1]], s=320, facecolors="none", edgecolors="tab:red",
+                   linewidths=2, label="agent before the move", zorder=5)
+        ax.set_title("%s %s: agent at %s moves %s; true agent %s,\npredicted (%.3f, %.3f), "
+                     "squared error %.1e%s" % (
+                         _letter(axes, ax), KIND_LABELS[kind], before,
+                         ACTION_NAMES[test["actions"][worst]],
                          tuple(int(v) for v in true[-1]), guess[-1, 0], guess[-1, 1],
-                         np.square(guess[-1] - true[-1]).sum()), fontsize=10)
+                         np.square(guess[-1] - true[-1]).sum(),
+                         "" if far.any() else "\nevery prediction within %.1f cell of the "
+                         "truth: they coincide" % SHOWN_ERROR), fontsize=10)
     _shared_limits(axes[0], layout["size"])
     handles, labels = axes[0][0].get_legend_handles_labels()
-    plots.legend_below(fig, handles, labels, ncol=3)
-    fig.tight_layout(rect=(0, 0.07, 1, 1))
+    plots.legend_below(fig, handles, labels, ncol=2)
+    fig.tight_layout(rect=(0, 0.12, 1, 1))
     plots.save(fig, path)
 
 
