@@ -88,22 +88,24 @@ def _json(path):
 
 
 def test_a_quick_run_on_the_cluster_reads_its_inputs_through_ray_and_equals_the_local_run(
-        ray_cluster, quick_5_2_2, tmp_path):
-    """5.2.2's units read 5.2.1's checkpoints: shipped to the nodes, not read off a disk."""
-    process = _driver(["--experiment", "5.2.2", "--quick", "--only", "3x3_2_rooms",
-                       "--inputs", str(quick_5_2_2.parent), "--out", str(tmp_path),
+        ray_cluster, quick_5_2_4, tmp_path):
+    """5.2.4's units read 5.2.3's checkpoints: shipped to the nodes, not read off a disk."""
+    unit = "seed_1/nn"
+    process = _driver(["--experiment", "5.2.4", "--quick", "--only", unit,
+                       "--inputs", str(quick_5_2_4.parent), "--out", str(tmp_path),
                        "--cluster", ray_cluster])
     printed = process.communicate()[0].decode()
     assert process.returncode == 0, printed[-3000:]
     assert "1 unit(s) to run on the Ray cluster at %s" % ray_cluster in printed
-    fresh, local = (_json(f / "metrics.json") for f in (tmp_path / "5.2.2", quick_5_2_2))
-    for setting in ("fixed_3x3_2_rooms", "random_3x3_2_rooms"):
-        assert _without_timings(fresh[setting]) == _without_timings(local[setting])
-    assert _json(tmp_path / "5.2.2" / "maps.json")["random_3x3_2_rooms"] == \
-        _json(quick_5_2_2 / "maps.json")["random_3x3_2_rooms"]
-    record = _json(tmp_path / "5.2.2" / "run.json")
+    fresh = tmp_path / "5.2.4"
+    assert _without_timings(_json(fresh / "metrics.json")[unit]) == \
+        _without_timings(_json(quick_5_2_4 / "metrics.json")[unit])
+    for name in ("maps.json", "histories.json"):
+        assert _json(fresh / name)[unit] == _json(quick_5_2_4 / name)[unit], name
+    record = _json(fresh / "run.json")
     assert record["cluster"] == ray_cluster and record["unit_numerics"]["mixed"] is False
     assert record["unit_numerics"]["distinct"][0]["portable_numerics"] is True
+    assert os.listdir(str(fresh / "tensorboard" / "seed_1" / "nn"))  # came back
 
 
 def test_a_worker_killed_mid_unit_runs_its_unit_again_and_the_run_ends_equal(
