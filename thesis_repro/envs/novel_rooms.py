@@ -39,6 +39,10 @@ class Placement:
         goal = "goal_%d_%d" % self.goal
         return goal if self.obstacle is None else goal + "-obstacle_%d_%d" % self.obstacle
 
+    def free_cells(self):
+        """The cells the agent may stand on (all but the obstacle's), without a room."""
+        return [c for c in CELLS if c != self.obstacle]
+
     def room(self, start=None):
         """The room of this placement, the agent on `start` (default: the thesis's start, or
         the first free cell if an object stands there)."""
@@ -82,7 +86,7 @@ class RoomSetting:
         """A training episode's room: its placement and start, drawn from `rng`."""
         placements = self.training_placements()
         placement = placements[rng.randint(len(placements))]
-        free = [c for c in CELLS if c not in (placement.goal, placement.obstacle)]
+        free = [c for c in placement.free_cells() if c != placement.goal]
         return placement.room(start=free[rng.randint(len(free))])
 
 

@@ -13,11 +13,13 @@ from thesis_repro import seeding
 from thesis_repro.agents import DQNAgent, train
 from thesis_repro.envs.novel_rooms import SETTINGS
 from thesis_repro.experiments.novel_training import (
-    checkpoint_dir, new_model, planned_placements, split_of)
+    checkpoint_dir, new_model, planned_placements, split_of, unit_name)
 from thesis_repro.experiments.latent_planning import plan_in_room
 from thesis_repro.planning import CellsWorld, value_iteration
 from thesis_repro.planning.evaluation import every_start, score
 from thesis_repro.progress import Progress
+
+MODEL_FREE = "model_free"  # the agent without a model, beside the model kinds
 
 
 def outcome(scores):
@@ -40,7 +42,7 @@ class PlanJob:
 
     @property
     def unit(self):
-        return "%s/seed_%d/%s" % (self.setting, self.seed, self.kind)
+        return unit_name(self.setting, self.seed, self.kind)
 
     @property
     def name(self):
@@ -80,7 +82,7 @@ class BaselineJob:
 
     @property
     def unit(self):
-        return "%s/seed_%d/model_free" % (self.setting, self.seed)
+        return unit_name(self.setting, self.seed, MODEL_FREE)
 
     @property
     def name(self):

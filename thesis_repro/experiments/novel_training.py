@@ -66,6 +66,12 @@ def quick_config():
                   bootstrap_samples=200)
 
 
+def unit_name(setting, seed, agent):
+    """`--only`'s name of one agent of one setting and seed: a model kind (its model and
+    the DQNs in it) or `model_free`, e.g. 'moving_goal/seed_1/gnn'."""
+    return "%s/seed_%d/%s" % (setting, seed, agent)
+
+
 def checkpoint_dir(out_dir, name):
     return os.path.join(out_dir, "checkpoints", name)
 
@@ -99,7 +105,7 @@ def held_out_buffer(setting, episodes, seed):
 
     def room(episode):
         placement = placements[episode % len(placements)]
-        free = [c for c in placement.room().free_cells() if c != placement.goal]
+        free = [c for c in placement.free_cells() if c != placement.goal]
         return _Episode(placement.room(start=free[rng.randint(len(free))]))
     return gather(room, episodes, seeding.rng(seed, "experience", setting.name, "held-out"),
                   info_keys=INFO)
@@ -114,11 +120,11 @@ def coverage(buffer, setting):
         [buffer["goal"], buffer["obstacle"], agent], axis=1).tolist()}
     placements = setting.training_placements()
     out = {"pairs": len(seen),
-           "possible_pairs": sum(len(p.room().free_cells()) - 1 for p in placements)}
+           "possible_pairs": sum(len(p.free_cells()) - 1 for p in placements)}
     out["share"] = out["pairs"] / float(out["possible_pairs"])
     for name in OBJECTS[1:setting.objects]:
         cells = {tuple(row) for row in np.concatenate([buffer[name], agent], 1).tolist()}
-        possible = {(getattr(p, name), c) for p in placements for c in p.room().free_cells()
+        possible = {(getattr(p, name), c) for p in placements for c in p.free_cells()
                     if c != p.goal}
         out["%s_agent_share" % name] = len(cells) / float(len(possible))
     return out
@@ -171,7 +177,7 @@ class ModelJob:
 
     @property
     def unit(self):
-        return "%s/seed_%d/%s" % (self.setting, self.seed, self.kind)
+        return unit_name(self.setting, self.seed, self.kind)
 
     @property
     def name(self):

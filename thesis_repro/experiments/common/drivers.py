@@ -43,8 +43,11 @@ def run_all(commands, finished):
             relays[-1].start()
         failed, running = [], dict(processes)
         while running:
-            for label in [l for l, p in running.items() if p.poll() is not None]:
-                (finished if running.pop(label).returncode == 0 else failed.append)(label)
+            for label in [name for name, p in running.items() if p.poll() is not None]:
+                if running.pop(label).returncode == 0:
+                    finished(label)
+                else:
+                    failed.append(label)
             time.sleep(POLL_SECONDS)
     finally:
         for process in processes.values():

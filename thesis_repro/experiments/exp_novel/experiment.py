@@ -30,8 +30,8 @@ from thesis_repro.experiments.common import units
 from thesis_repro.experiments.common.json_files import write_json
 from thesis_repro.experiments.exp_novel import summary
 from thesis_repro.experiments.novel_training import (  # noqa: F401  (Config, quick_config:
-    Config, ModelJob, quick_config)  # the driver's protocol)
-from thesis_repro.experiments.novel_planning import BaselineJob, PlanJob
+    Config, ModelJob, quick_config, unit_name)  # the driver's protocol)
+from thesis_repro.experiments.novel_planning import MODEL_FREE, BaselineJob, PlanJob
 from thesis_repro.models import KINDS
 
 EXPERIMENT_ID = "novel"
@@ -47,8 +47,7 @@ def unit_names(config, seed):
     """What `--only` may name: one model of one setting and seed with its DQNs (e.g.
     `moving_goal/seed_1/gnn`), or a setting's model-free DQN (`.../model_free`)."""
     return [name for setting in config.settings for s in seeds(config, seed)
-            for name in ["%s/seed_%d/%s" % (setting, s, k) for k in KINDS]
-            + ["%s/seed_%d/model_free" % (setting, s)]]
+            for name in [unit_name(setting, s, a) for a in KINDS + (MODEL_FREE,)]]
 
 
 def check_inputs(context):
@@ -58,8 +57,8 @@ def check_inputs(context):
 def model_jobs(context):
     return [ModelJob(setting=setting, kind=kind, seed=s, config=context.config,
                      out_dir=context.out_dir, log=context.log,
-                     resume_dir=units.partial_dir(context.out_dir, "%s/seed_%d/%s/model" % (
-                         setting, s, kind)))
+                     resume_dir=units.partial_dir(context.out_dir, unit_name(
+                         setting, s, kind) + "/model"))
             for setting in context.config.settings for s in seeds(context.config, context.seed)
             for kind in KINDS]
 

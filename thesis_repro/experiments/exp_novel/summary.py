@@ -11,9 +11,10 @@ import numpy as np
 
 from thesis_repro import plots, statistics
 from thesis_repro.experiments.common.json_files import read_json
+from thesis_repro.experiments.novel_planning import MODEL_FREE
 from thesis_repro.models import KINDS
 
-AGENTS = KINDS + ("model_free",)  # who plans or acts on each placement
+AGENTS = KINDS + (MODEL_FREE,)  # who plans or acts on each placement
 SPLITS = ("seen", "held_out")
 OUTCOMES = ("success_rate", "optimal_path_rate", "value_mae")
 
@@ -29,7 +30,7 @@ def metrics_of(models, agents):
         if hasattr(job, "kind"):
             seed[job.kind]["planning"] = agents[job]
         else:
-            seed["model_free"] = agents[job]
+            seed[MODEL_FREE] = agents[job]
     return metrics
 
 
@@ -39,7 +40,7 @@ def _split_mean(placements, split, number):
 
 
 def _placements(seed, agent):
-    return seed[agent] if agent == "model_free" else seed[agent]["planning"]
+    return seed[agent] if agent == MODEL_FREE else seed[agent]["planning"]
 
 
 MODEL_READERS = {  # number over seeds -> how to read it from one model's metrics
@@ -62,13 +63,16 @@ def plan_readers(agent):
         for split in SPLITS for number in OUTCOMES}
 
 
-def paired(readers, first, second):
-    """Readers of `first - second` per seed, from readers of one agent's number."""
-    return {name: (lambda seed, read=read: _difference(read(seed[first]) if first in seed
-                                                       else None,
-                                                       read(seed[second]) if second in seed
-                                                       else None))
+def of_agent(readers, agent):
+    """Readers of one seed's metrics, from readers of one agent's (None without it)."""
+    return {name: (lambda seed, read=read: read(seed[agent]) if agent in seed else None)
             for name, read in readers.items()}
+
+
+def paired(first, second):
+    """Readers of `first - second` per seed, from two readers of one seed's metrics."""
+    return {name: (lambda seed, a=read, b=second[name]: _difference(a(seed), b(seed)))
+            for name, read in first.items()}
 
 
 def _difference(a, b):
@@ -88,14 +92,12 @@ def over_seeds(metrics, config):
                  "planning": {a: statistics.over_seeds(seeds, plan_readers(a), samples, boot)
                               for a in AGENTS}}
         entry["gnn_minus_nn"] = {
-            "models": statistics.over_seeds(seeds, paired(MODEL_READERS, "gnn", "nn"),
-                                            samples, boot),
-            "planning": statistics.over_seeds(seeds, {
-                n: (lambda s, g=r, n_=plan_readers("nn")[n]: _difference(g(s), n_(s)))
-                for n, r in plan_readers("gnn").items()}, samples, boot)}
-        entry["gnn_minus_model_free"] = statistics.over_seeds(seeds, {
-            n: (lambda s, g=r, m=plan_readers("model_free")[n]: _difference(g(s), m(s)))
-            for n, r in plan_readers("gnn").items()}, samples, boot)
+            "models": statistics.over_seeds(seeds, paired(
+                of_agent(MODEL_READERS, "gnn"), of_agent(MODEL_READERS, "nn")), samples, boot),
+            "planning": statistics.over_seeds(seeds, paired(
+                plan_readers("gnn"), plan_readers("nn")), samples, boot)}
+        entry["gnn_minus_model_free"] = statistics.over_seeds(seeds, paired(
+            plan_readers("gnn"), plan_readers(MODEL_FREE)), samples, boot)
         out[setting] = entry
     return out
 
