@@ -21,7 +21,8 @@ import sys
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, ROOT)
 
-from thesis_repro.configs import EPISODE_ENDS  # noqa: E402
+from thesis_repro.configs import (  # noqa: E402
+    EPISODE_END, EPISODE_ENDS, LATENT_PLANNING_FIGURES, VALUE_MAP_FIGURES, episode_end_of)
 from thesis_repro.experiments.common.json_files import read_json, write_json  # noqa: E402
 from thesis_repro.planning.evaluation import off_target_values  # noqa: E402
 
@@ -35,8 +36,7 @@ def run_folder(results, reading, experiment):
     for folder in (os.path.join(results, FOLDER, reading, experiment),
                    os.path.join(results, experiment)):
         record = os.path.join(folder, "run.json")
-        if os.path.isfile(record) and read_json(record)["config"].get(
-                "episode_end", "reward") == reading:
+        if os.path.isfile(record) and episode_end_of(read_json(record)["config"]) == reading:
             return folder
     return None
 
@@ -51,7 +51,7 @@ def sweep_summary(results, reading):
         summary = read_json(path)
         first = summary["seeds_finished"][0]
         record = read_json(os.path.join(root, "seeds", "seed_%d" % first, "5.2.2", "run.json"))
-        if record["config"].get("episode_end", "reward") == reading:
+        if episode_end_of(record["config"]) == reading:
             return os.path.dirname(path), summary
     return None, None
 
@@ -142,6 +142,7 @@ def gather(results):
             entry["sweep"] = sweep_rows(summary)
             data["folders"][reading]["sweep"] = os.path.relpath(sweep, results)
         data["readings"][reading] = entry
+    data["figures"] = figures(results, data["folders"])
     return data
 
 
@@ -204,6 +205,73 @@ def _sweep_section(data, readings):
     return lines
 
 
+# What each figure draws: the entries of the run's files that it reads.
+LATENT_FILES = {"training": ("histories.json", "metrics.json"),
+                "values": ("maps.json", "metrics.json")}
+
+
+def figure_entries(folder, experiment, name):
+    """The data figure `name` of the run in `folder` draws (its entries of the run's files)."""
+    if experiment == "5.2.2":
+        key, files = VALUE_MAP_FIGURES[name], ("maps.json", "metrics.json")
+    else:
+        kind, draws = LATENT_PLANNING_FIGURES[name]
+        key = "seed_%d/%s" % (read_json(os.path.join(folder, "run.json"))["seed"], kind)
+        files = LATENT_FILES[draws]
+    return [read_json(os.path.join(folder, f)).get(key) for f in files]
+
+
+def figures(results, folders):
+    """Per experiment, figure and reading: the stored figure that shows it, relative to
+    `<results>/episode_end/`. A reading's figure that draws the same data as the default
+    reading's is the default's: it is not stored twice (it would differ only in its
+    title's reading; `copies` names the files to remove)."""
+    table = {}
+    for experiment, names in (("5.2.2", VALUE_MAP_FIGURES), ("5.2.4", LATENT_PLANNING_FIGURES)):
+        default = folders[EPISODE_END][experiment]
+        for name in names:
+            row = table.setdefault(experiment, {}).setdefault(name, {})
+            for reading in EPISODE_ENDS:
+                folder = folders[reading][experiment]
+                if reading != EPISODE_END and default and folder and figure_entries(
+                        os.path.join(results, folder), experiment, name) == figure_entries(
+                        os.path.join(results, default), experiment, name):
+                    folder = default
+                png = folder and os.path.join(results, folder, name + ".png")
+                row[reading] = (png and os.path.exists(png) and
+                                os.path.relpath(png, os.path.join(results, FOLDER)))
+    return table
+
+
+def copies(results, data):
+    """The stored figures of a reading that `figures` names the default's for."""
+    return [path for experiment, rows in data["figures"].items() for name, cells in rows.items()
+            for reading, cell in cells.items() if data["folders"][reading][experiment]
+            for path in [os.path.join(results, data["folders"][reading][experiment],
+                                      name + ".png")]
+            if cell and os.path.exists(path) and not os.path.samefile(
+                path, os.path.join(results, FOLDER, cell))]
+
+
+def _figure_lines(table):
+    lines = ["", "## Figures, reading by reading", "",
+             "Each cell is the stored figure of that reading (relative to `results/%s/`); "
+             "where a reading's figure would draw the same data as the default `%s`'s, "
+             "the default's is named and no copy is stored." % (FOLDER, EPISODE_END), ""]
+    lines += ["| figure | shows | %s |" % " | ".join("`%s`" % r for r in EPISODE_ENDS),
+              "|---|---|" + "---|" * len(EPISODE_ENDS)]
+    for experiment, rows in table.items():
+        for name, cells in rows.items():
+            shows = VALUE_MAP_FIGURES.get(name) or "%s model, %s" % LATENT_PLANNING_FIGURES[name]
+            lines.append("| Fig %s (%s) | %s | %s |" % (
+                name[len("fig_"):].replace("_", "."), experiment, shows.replace("_", " "),
+                                                   " | ".join(
+                "[%s](%s)%s" % (name, cells[r], " (same as `%s`)" % EPISODE_END
+                                if r != EPISODE_END and cells[r] == cells[EPISODE_END]
+                                else "") if cells[r] else "-" for r in EPISODE_ENDS)))
+    return lines
+
+
 def markdown(data):
     readings = [r for r in EPISODE_ENDS if data["readings"][r]]
     lines = ["# How an imagined episode ends: the three readings side by side", "",
@@ -241,6 +309,7 @@ def markdown(data):
             lines.append("| %s | %s | %s |" % (kind, name, " | ".join(
                 _cell(data["readings"][r]["5.2.4"][kind][name])
                 if "5.2.4" in data["readings"][r] else "-" for r in readings)))
+    lines += _figure_lines(data["figures"])
     return "\n".join(lines) + "\n"
 
 
@@ -249,6 +318,9 @@ def main(argv=None):
     parser.add_argument("--results", default=os.path.join(ROOT, "results"))
     args = parser.parse_args(argv)
     data = gather(args.results)
+    for path in copies(args.results, data):
+        os.remove(path)
+        print("removed %s: the default reading's figure shows the same" % path)
     out = os.path.join(args.results, FOLDER)
     os.makedirs(out, exist_ok=True)
     write_json(os.path.join(out, "readings.json"), data)

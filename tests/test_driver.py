@@ -1,6 +1,8 @@
 """The driver: what a run writes, its figures, and how bad input is refused without leftovers."""
+import glob
 import json
 import os
+import re
 import shutil
 import signal
 import subprocess
@@ -95,7 +97,7 @@ class _Drawn(object):
         self.figures = {}
         original = matplotlib.figure.Figure.savefig
 
-        self.unlabelled, self.buried = {}, {}
+        self.unlabelled, self.buried, self.titles = {}, {}, {}
 
         def savefig(figure, path, **kwargs):
             name = os.path.splitext(os.path.basename(str(path)))[0]
@@ -104,6 +106,7 @@ class _Drawn(object):
             self.unlabelled[name] = [problem for ax in figure.axes
                                      for problem in _unlabelled(ax)]
             self.buried[name] = [text for ax in figure.axes for text in _buried(ax)]
+            self.titles[name] = [ax.get_title() for ax in figure.axes]
             return original(figure, path, **kwargs)
         monkeypatch.setattr(matplotlib.figure.Figure, "savefig", savefig)
 
@@ -131,6 +134,37 @@ def _buried(ax):
     return [t.get_text() for t in ax.texts if drawn and max(drawn) >= t.get_zorder()]
 
 
+CITED = re.compile(r"Fig(?:ure)?\.? ?([0-9EF])\.([0-9]+)([a-d](?:/[a-d])*)\b")
+# Panels the quick run cannot draw: Fig E.5a is the authors' C-SWM curve, drawn only
+# beside their stored run (tests/test_authors_cswm.py checks its letter).
+NOT_IN_QUICK = {"fig_E_5": {"a"}}
+
+
+def cited_panels():
+    """`{figure: letters}` of every panel the READMEs cite ("Fig 6.2c/d", "Figure 6.11b")."""
+    cited = {}
+    for path in glob.glob(os.path.join(ROOT, "results", "*", "README.md")) + [
+            os.path.join(ROOT, "README.md")]:
+        with open(path) as handle:
+            for chapter, number, letters in CITED.findall(handle.read()):
+                cited.setdefault("fig_%s_%s" % (chapter, number), set()).update(
+                    letters.split("/"))
+    return cited
+
+
+def _unlettered(titles, letters):
+    """The `letters` that no panel title of a figure begins with ("a)" or "(a)")."""
+    return sorted(letter for letter in letters if not any(
+        re.match(r"\(?%s\)" % letter, title) for title in titles))
+
+
+def test_every_cited_panel_letter_names_a_figure_that_we_draw():
+    cited = cited_panels()
+    drawn = set().union(*(module.FIGURES for module in FIGURE_MODULES.values()))
+    assert len(cited) >= 10 and set(cited) <= drawn, sorted(set(cited) - drawn)
+    assert _unlettered(["a) true maze", "(b) hinge"], {"a", "b", "c"}) == ["c"]
+
+
 def _inked_share(path):
     """The share of pixels that are not the white background."""
     image = matplotlib.image.imread(str(path))[..., :3]
@@ -142,14 +176,14 @@ def _inked_share(path):
 # four value maps, each with its colour bar; 5.2.3: an image and the latent state, one
 # curve panel, a scatter per slot with its colour bar, the image and a mask per slot
 # with its colour bar, one PCA scatter with its colour bar; 5.2.4: the loss and the
-# returns, a value map and V*, each with its colour bar; E: the image, the graph and the
-# graph with its node inputs, a scatter per slot and the colour key, a curve panel per
-# loss variant.
+# returns, a value map, V* and their difference, each with its colour bar; E: the image,
+# the graph and the graph with its node inputs, a scatter per slot and the colour key, a
+# curve panel per loss variant.
 AXES = dict({name: 4 for name in figures_5_2_1.FIGURES}, fig_6_3=2,
             **{name: 8 for name in figures_5_2_2.FIGURES},
             fig_6_14=2, fig_6_18=2, fig_6_15=1, fig_6_19=1, fig_6_16=4, fig_6_20=4,
-            fig_6_17=5, fig_6_21=5, fig_6_22=2, fig_6_23=2, fig_6_25=2, fig_6_24=4,
-            fig_6_26=4, fig_E_3=3, fig_E_4=6,
+            fig_6_17=5, fig_6_21=5, fig_6_22=2, fig_6_23=2, fig_6_25=2, fig_6_24=6,
+            fig_6_26=6, fig_E_3=3, fig_E_4=6,
             fig_E_5=2)  # no results/E_authors/ beside the quick E: (b) and (c) only
 FIGURE_MODULES = {"5.2.1": figures_5_2_1, "5.2.2": figures_5_2_2, "5.2.3": figures_5_2_3,
                   "5.2.4": figures_5_2_4, "E": figures_e}
@@ -176,6 +210,8 @@ def test_plot_only_redraws_every_figure_byte_for_byte_and_each_draws_its_data(
         assert _inked_share(folder / (name + ".png")) > 0.03, name  # not a blank canvas
         assert drawn.unlabelled[name] == [], name  # every axis and colour bar named
         assert drawn.buried[name] == [], name  # no path drawn over a written value
+        assert _unlettered(drawn.titles[name], cited_panels().get(name, set())
+                           - NOT_IN_QUICK.get(name, set())) == [], name  # as the READMEs cite
     originals = sorted(original.glob("*.png"))
     assert len(originals) == len(names)
     for path in originals + [original / "summary.md"]:

@@ -1,5 +1,6 @@
 """How an imagined episode ends (`--episode-end`): the three readings on hand-made worlds
 whose answer is known, and the option at the driver."""
+import json
 import os
 
 import numpy as np
@@ -154,13 +155,45 @@ def test_a_prefix_passes_the_reading_to_those_of_its_ids_that_plan(tmp_path):
     assert not hasattr(configs_of["5.2.3"], "episode_end")
 
 
-def test_the_readings_table_is_what_the_script_makes_of_the_stored_runs():
+def _readings_script():
     import importlib.util
     root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
     spec = importlib.util.spec_from_file_location(
         "episode_end_readings", os.path.join(root, "scripts", "episode_end_readings.py"))
     script = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(script)
+    return root, script
+
+
+def test_a_reading_s_figure_of_the_default_s_data_is_named_once_and_its_copy_removed(
+        tmp_path):
+    _, script = _readings_script()
+    same, other = "fig_6_4", "fig_6_11"  # fixed_3x3_no_rooms, random_3x3_2_rooms
+    for reading, folder in (("state", "5.2.2"), ("true", "episode_end/true/5.2.2")):
+        run = tmp_path / folder
+        run.mkdir(parents=True)
+        maps = {"fixed_3x3_no_rooms": {"gnn": [1.0]},
+                "random_3x3_2_rooms": {"gnn": [2.0 if reading == "true" else 3.0]}}
+        (run / "maps.json").write_text(json.dumps(maps))
+        (run / "metrics.json").write_text(json.dumps({}))
+        for name in (same, other):
+            (run / (name + ".png")).write_bytes(reading.encode())
+    folders = {"reward": {"5.2.2": None, "5.2.4": None},
+               "state": {"5.2.2": "5.2.2", "5.2.4": None},
+               "true": {"5.2.2": "episode_end/true/5.2.2", "5.2.4": None}}
+    data = {"folders": folders, "figures": script.figures(str(tmp_path), folders)}
+    cells = data["figures"]["5.2.2"]
+    assert cells[same] == {"reward": None, "state": "../5.2.2/fig_6_4.png",
+                           "true": "../5.2.2/fig_6_4.png"}
+    assert cells[other]["true"] == "true/5.2.2/fig_6_11.png"  # its data differ: kept
+    assert script.copies(str(tmp_path), data) == [
+        str(tmp_path / "episode_end/true/5.2.2" / (same + ".png"))]
+    assert "[fig_6_4](../5.2.2/fig_6_4.png) (same as `state`)" in "\n".join(
+        script._figure_lines(data["figures"]))
+
+
+def test_the_readings_table_is_what_the_script_makes_of_the_stored_runs():
+    root, script = _readings_script()
     results = os.path.join(root, "results")
     data = script.gather(results)
     with open(os.path.join(results, script.FOLDER, "readings.md")) as handle:

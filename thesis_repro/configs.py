@@ -55,6 +55,36 @@ THESIS_SEED = 1  # Sec 6.2: seed(1) for Python, NumPy and TensorFlow
 # readings are defined in planning.worlds, the choice argued in DEVIATIONS.md).
 EPISODE_ENDS = ("reward", "state", "true")
 EPISODE_END = "state"  # the default reading (DEVIATIONS.md, "How an imagined episode ends")
+EPISODE_END_MEANINGS = {"reward": "the predicted reward passes the terminal threshold",
+                        "state": "the imagined state reaches the target",
+                        "true": "the true grid, stepped alongside, reaches the target"}
+BEFORE_EPISODE_END = "reward"  # what runs stored before the option existed planned under
+
+
+def episode_end_of(stored_config):
+    """The reading a stored run planned under, from the `config` of its run.json."""
+    return stored_config.get("episode_end", BEFORE_EPISODE_END)
+
+
+def episode_end_line(stored_config):
+    """A figure's words for the reading its run planned under."""
+    reading = episode_end_of(stored_config)
+    return "imagined episodes end when %s (--episode-end %s)" % (
+        EPISODE_END_MEANINGS[reading], reading)
+
+
+# Which maze each 5.2.2 value-map figure shows (Sec 6.1-6.3, App F). Fig 6.13 is the 5x5
+# 2-room maze by its place in Sec 6.3, though its caption says "3x3 empty" (DEVIATIONS.md).
+VALUE_MAP_FIGURES = {
+    "fig_6_4": "fixed_3x3_no_rooms", "fig_6_5": "fixed_3x3_2_rooms",
+    "fig_F_3": "fixed_5x5_no_rooms", "fig_F_4": "fixed_5x5_2_rooms",
+    "fig_6_10": "random_3x3_no_rooms", "fig_6_11": "random_3x3_2_rooms",
+    "fig_6_12": "random_5x5_no_rooms", "fig_6_13": "random_5x5_2_rooms",
+}
+# Sec 6.5: the 5.2.4 figures, per latent model: its DQN's training (Fig 6.23, 6.25) and
+# its values (Fig 6.24, 6.26).
+LATENT_PLANNING_FIGURES = {"fig_6_23": ("gnn", "training"), "fig_6_24": ("gnn", "values"),
+                           "fig_6_25": ("nn", "training"), "fig_6_26": ("nn", "values")}
 
 
 def check_episode_end(reading):

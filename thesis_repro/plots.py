@@ -92,19 +92,20 @@ TEXT_ZORDER = 6
 HALO = [matplotlib.patheffects.withStroke(linewidth=2.5, foreground="white")]
 
 
-def value_map(ax, grid, start, target, low, high, title, target_label="T"):
+def value_map(ax, grid, start, target, low, high, title, target_label="T", cmap="viridis"):
     """A heat map of one value grid `[y, x]` (NaN: obstacle, black) on the colour scale
-    `[low, high]`: each cell's value written in it, above the paths and on a white halo
-    so that a path under it does not change how it reads, the start `S` and the target marked
-    inside their cells, and the target drawn as terminal (grey, no value: the episode ends
-    there, so no Q-value of it is trained). Returns the image for `colour_bar`."""
+    `[low, high]` of `cmap`: each cell's value written in it, above the paths and on a white
+    halo so that a path under it does not change how it reads, the start `S` and the
+    target marked inside their cells, and the target drawn as terminal (grey, no value: the
+    episode ends there, so no Q-value of it is trained). Returns the image for
+    `colour_bar`."""
     size = grid.shape[0]
     shown = np.array(grid, dtype=np.float64)
     tx, ty = target
     shown[ty, tx] = np.nan
-    cmap = matplotlib.cm.get_cmap("viridis").copy()
-    cmap.set_bad("black")
-    image = ax.imshow(np.ma.masked_invalid(shown), cmap=cmap, vmin=low, vmax=high,
+    colours = matplotlib.cm.get_cmap(cmap).copy()
+    colours.set_bad("black")
+    image = ax.imshow(np.ma.masked_invalid(shown), cmap=colours, vmin=low, vmax=high,
                       origin="upper", extent=(-0.5, size - 0.5, size - 0.5, -0.5))
     ax.add_patch(plt.Rectangle((tx - 0.5, ty - 0.5), 1, 1, color=TERMINAL_COLOUR, zorder=1))
     font = 8 if size > 3 else 10
@@ -127,23 +128,46 @@ def value_map(ax, grid, start, target, low, high, title, target_label="T"):
     return image
 
 
+ARROW = 0.2  # cells: the length of the arrow head drawn at the middle of every step
+STAY_MARKER = dict(marker="o", markersize=12, markerfacecolor="none", markeredgewidth=2,
+                   linestyle="none")
+
+
 def path_line(ax, path, colour, label, linestyle="-", width=2.5, offset=0.0):
-    """A path of cells `[[x, y], ...]` with an arrow on every step, so that a path that
-    loops can be followed, drawn `offset` cells down and to the right (so that a second
-    path along the same cells stays visible). Returns a note for the panel's title when
-    the path comes back to a cell ("loops, 50 steps"), else None."""
+    """A path of cells `[[x, y], ...]` drawn `offset` cells down and to the right (so that a
+    second path along the same cells stays visible), in `linestyle`, with an arrow head at
+    the middle of every step, so that a path that loops can be followed, and a ring on a
+    cell where a step stays in place (a loop of length 0: a move into a wall). Returns a
+    note for the panel's title when the path comes back to a cell ("loops, 50 steps"),
+    else None."""
     xy = np.asarray(path, dtype=np.float64).reshape(-1, 2) + offset
     ax.plot(xy[:, 0], xy[:, 1], linestyle, color=colour, linewidth=width, label=label,
             zorder=PATH_ZORDER)
     steps = np.diff(xy, axis=0)
-    moving = np.abs(steps).sum(axis=1) > 0
+    lengths = np.linalg.norm(steps, axis=1)
+    moving = lengths > 1e-6
     if moving.any():
-        ax.quiver(xy[:-1][moving, 0], xy[:-1][moving, 1], steps[moving, 0],
-                  steps[moving, 1], color=colour, angles="xy", scale_units="xy", scale=1,
-                  width=0.008, headwidth=4, headlength=4, zorder=PATH_ZORDER + 1)
+        heading = steps[moving] / lengths[moving, None] * ARROW
+        tails = xy[:-1][moving] + steps[moving] / 2 - heading / 2
+        ax.quiver(tails[:, 0], tails[:, 1], heading[:, 0], heading[:, 1], color=colour,
+                  angles="xy", scale_units="xy", scale=1, width=0.006, headwidth=6,
+                  headlength=6, headaxislength=5.5, zorder=PATH_ZORDER + 1)
+    if not moving.all():
+        stays = xy[:-1][~moving]
+        ax.plot(stays[:, 0], stays[:, 1], color=colour, zorder=PATH_ZORDER,
+                label="%s: stays in place" % label.split(" (")[0], **STAY_MARKER)
     if len({tuple(p) for p in np.round(xy, 6)}) < len(xy):
         return "loops, %d steps" % (len(xy) - 1)
     return None
+
+
+def figure_legend(fig, axes, ncol):
+    """`legend_below` with every labelled artist of `axes`, each label once."""
+    handles = {}
+    for ax in axes:
+        for handle, label in zip(*ax.get_legend_handles_labels()):
+            handles.setdefault(label, handle)
+    return legend_below(fig, list(handles.values()), list(handles), ncol)
 
 
 def markdown_table(header, rows):

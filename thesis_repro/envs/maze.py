@@ -165,6 +165,12 @@ class Maze(gym.Env):
                          for y in range(self.size)) + "\n"
 
 
+def nearest_cell(position):
+    """The cell a continuous position `(x, y)` lies in: the one whose centre is nearest,
+    coordinate by coordinate (a cell spans +-0.5 around its integer position)."""
+    return tuple(int(v) for v in np.floor(np.asarray(position, np.float64) + 0.5))
+
+
 def layout_key(layout):
     """What makes two layouts the same maze: the obstacle set and the target."""
     return frozenset(map(tuple, layout["obstacles"])), tuple(layout["target"])

@@ -16,6 +16,7 @@ import numpy as np
 
 from thesis_repro import configs
 from thesis_repro.envs.encoding import vector_state
+from thesis_repro.envs.maze import nearest_cell
 
 
 class World(object):
@@ -127,9 +128,8 @@ class LearnedWorld(ModelStepped, World):
         self._ends_episodes(terminal_threshold, episode_end)
 
     def imagined_cell(self):
-        """The cell the predicted agent node rounds to: the one whose centre is nearest,
-        coordinate by coordinate (a cell spans +-0.5 around its integer position)."""
-        return tuple(int(v) for v in np.floor(self.state[-1] + 0.5))
+        """The cell the predicted agent node rounds to (`maze.nearest_cell`)."""
+        return nearest_cell(self.state[-1])
 
 
 class EncodedWorld(World):

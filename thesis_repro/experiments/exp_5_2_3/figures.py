@@ -56,33 +56,33 @@ def draw_example(out_dir, kind, path):
     plots.save(fig, path)
 
 
+NODE_SIZE = 160  # points^2 of a node's marker; a node that others coincide with grows
+
+
 def _draw_graph(ax, slots):
     """Fig 6.14b: the K nodes at their features, every pair joined (a fully connected
-    graph); nodes that coincide are drawn side by side and the panel says so."""
-    drawn = slots.astype(np.float64).copy()
-    notes = []
-    for i in range(len(slots)):
-        for j in range(i + 1, len(slots)):
-            distance = float(np.linalg.norm(slots[i] - slots[j]))
-            if distance < COINCIDE:
-                drawn[j] = drawn[i] + [0.06 * MIN_SPAN, 0.0]
-                notes.append("nodes %d and %d coincide (%.3f apart): node %d drawn "
-                             "to the right" % (i + 1, j + 1, distance, j + 1))
-    for i in range(len(slots)):
-        for j in range(i + 1, len(slots)):
-            ax.plot(drawn[[i, j], 0], drawn[[i, j], 1], color="dimgrey", linewidth=2,
-                    zorder=1, label="edge" if (i, j) == (0, 1) else None)
-    for k, (x, y) in enumerate(drawn):
-        ax.scatter([x], [y], s=160, color=SLOT_COLOURS[k], zorder=2,
-                   label="node %d" % (k + 1))
-        ax.annotate("(%.2f, %.2f)" % tuple(slots[k]), (x, y), textcoords="offset points",
-                    xytext=(10, 8 - 18 * k))
+    graph); nodes that coincide are drawn as concentric markers at their true point, the
+    later ones smaller and on top, and the panel says so."""
+    pairs = [(i, j) for i in range(len(slots)) for j in range(i + 1, len(slots))]
+    apart = {(i, j): float(np.linalg.norm(slots[i] - slots[j])) for i, j in pairs}
+    coincide = [(i, j) for i, j in pairs if apart[i, j] < COINCIDE]
+    for i, j in pairs:
+        ax.plot(slots[[i, j], 0], slots[[i, j], 1], color="dimgrey", linewidth=2,
+                zorder=1, label="edge" if (i, j) == (0, 1) else None)
+    for k, (x, y) in enumerate(slots):
+        covered_by = sum(1 for i, j in coincide if i == k)
+        ax.scatter([x], [y], s=NODE_SIZE * (1 + 1.6 * covered_by), color=SLOT_COLOURS[k],
+                   edgecolor="white", linewidth=1, zorder=2 + k, label="node %d" % (k + 1))
+        if not any(j == k for _, j in coincide):
+            ax.annotate("(%.2f, %.2f)" % tuple(slots[k]), (x, y),
+                        textcoords="offset points", xytext=(12, 8 - 18 * k))
     ax.set_xlabel("node feature, dimension 1")
     ax.set_ylabel("node feature, dimension 2")
     plots.legend_outside(ax)
     ax.set_title("b) its state as a fully connected graph (node features)" + "".join(
-        "\n" + note for note in notes), fontsize=10)
-    _at_least_one_unit(ax, drawn)
+        "\nnodes %d and %d coincide (%.3f apart): concentric markers at their features"
+        % (i + 1, j + 1, apart[i, j]) for i, j in coincide), fontsize=10)
+    _at_least_one_unit(ax, slots.astype(np.float64))
 
 
 def _at_least_one_unit(axes, points):

@@ -5,13 +5,14 @@
 | Fig 6.23 / 6.25 | GNN / NN | a) DQN loss per episode; b) predicted and true return per episode, |
 |  |  | moving average over 10 episodes |
 | Fig 6.24 / 6.26 | GNN / NN | a) `max_a Q(E(o))` with the agent on each cell and the greedy path |
-|  |  | acted out in the real MiniGrid; b) the exact `V*` of value iteration |
+|  |  | acted out in the real MiniGrid; b) the exact `V*` of value iteration; |
+|  |  | c) a minus b |
 """
 import os
 
 import numpy as np
 
-from thesis_repro import plots
+from thesis_repro import configs, plots
 from thesis_repro.experiments.common.json_files import read_json
 from thesis_repro.experiments.common.output_folders import draw_figures
 
@@ -58,8 +59,9 @@ def draw_training(out_dir, kind, path):
     axes[1].set_ylabel("return of the episode\n(moving average over %d)" % MOVING_AVERAGE)
     axes[1].set_title("b) cumulative reward per episode", fontsize=10)
     plots.legend_outside(axes[1])
-    fig.suptitle("DQN trained in the latent space of the %s model (%s)"
-                 % (KIND_LABELS[kind], unit.replace("_", " ")), fontsize=11)
+    fig.suptitle("DQN trained in the latent space of the %s model (%s)\n%s"
+                 % (KIND_LABELS[kind], unit.replace("_", " "), configs.episode_end_line(
+                     read_json(os.path.join(out_dir, "run.json"))["config"])), fontsize=11)
     fig.tight_layout()
     plots.save(fig, path)
 
@@ -68,47 +70,61 @@ def _grid(values):
     return np.array([[np.nan if v is None else v for v in row] for row in values])
 
 
-def draw_values(out_dir, kind, path):
-    """Fig 6.24 / 6.26: `max_a Q(E(o))` per cell with the real greedy path, beside `V*`.
+GAP_LABEL = "max_a Q(E(o), a) - V*(s)"
 
-    Each panel has its own colour scale (the figure says so): a DQN whose values are far
-    off would otherwise flatten `V*` into one colour.
+
+def draw_values(out_dir, kind, path):
+    """Fig 6.24 / 6.26: `max_a Q(E(o))` per cell with the real greedy path, beside `V*`,
+    and their difference, so that an offset of the DQN's values shows as one colour.
+
+    Panels a and b each have their own colour scale (the figure says so): a DQN whose
+    values are far off would otherwise flatten `V*` into one colour; panel c's is centred
+    on 0.
     """
     unit = _unit(out_dir, kind)
     entry = read_json(os.path.join(out_dir, "maps.json"))[unit]
     scores = read_json(os.path.join(out_dir, "metrics.json"))[unit]
-    gamma = read_json(os.path.join(out_dir, "run.json"))["config"]["dqn"]["gamma"]
-    grids = (_grid(entry["values"]), _grid(entry["v_star"]))
+    config = read_json(os.path.join(out_dir, "run.json"))["config"]
+    gamma = config["dqn"]["gamma"]
+    q, v_star = _grid(entry["values"]), _grid(entry["v_star"])
     reached = ("reaches the goal in %d steps (shortest %d)" % (
         scores["path_length"], scores["shortest_path_length"]) if scores["reaches_target"]
         else "does not reach the goal")
-    panels = (("a) max_a Q(E(o)), DQN in the %s latent model\ngreedy policy in MiniGrid %s"
-               % (KIND_LABELS[kind], reached), "max_a Q(E(o), a)"),
-              ("b) exact V* (value iteration, gamma %.2f)\nmean |V - V*| over non-goal "
-               "cells %.2f" % (gamma, scores["value_mae"]), "V*(s)"))
-    fig, axes = plots.plt.subplots(1, 2, figsize=(11.5, 5.4))
-    for ax, grid, (title, label) in zip(axes, grids, panels):
-        image = plots.value_map(ax, grid, entry["start"], entry["target"],
-                                *plots.value_range([grid], entry["target"]), title,
-                                target_label="G")
+    gap = max(np.abs(plots.value_range([q - v_star], entry["target"])))
+    panels = (
+        (q, "a) max_a Q(E(o)), DQN in the %s latent model\ngreedy policy in MiniGrid %s"
+         % (KIND_LABELS[kind], reached), "max_a Q(E(o), a)", "viridis",
+         plots.value_range([q], entry["target"])),
+        (v_star, "b) exact V* (value iteration, gamma %.2f)" % gamma, "V*(s)", "viridis",
+         plots.value_range([v_star], entry["target"])),
+        (q - v_star, "c) the DQN's value minus V*\nmean |V - V*| over non-goal cells %.2f"
+         % scores["value_mae"], GAP_LABEL, "RdBu_r", (-gap, gap)))
+    fig, axes = plots.plt.subplots(1, 3, figsize=(15, 5.1))
+    for ax, (grid, title, label, cmap, (low, high)) in zip(axes, panels):
+        image = plots.value_map(ax, grid, entry["start"], entry["target"], low, high, title,
+                                target_label="G", cmap=cmap)
         plots.colour_bar(fig, image, ax, label)
     loops = plots.path_line(axes[0], entry["real_path"], "tab:blue", "greedy path in MiniGrid")
     if loops:
-        axes[0].set_title(panels[0][0] + ", " + loops, fontsize=9)
-    handles, labels = axes[0].get_legend_handles_labels()
-    plots.legend_below(fig, handles, labels, ncol=1)
-    fig.suptitle("each panel on its own colour scale; the goal is terminal (grey)",
+        axes[0].set_title(panels[0][1] + ", " + loops, fontsize=9)
+    plots.figure_legend(fig, axes, ncol=2)
+    fig.suptitle("DQN in the latent space of the %s model (%s): panels a and b each on their "
+                 "own colour scale, c centred on 0; the goal is terminal (grey)\n%s" % (
+                     KIND_LABELS[kind], unit.replace("_", " "), configs.episode_end_line(config)),
                  fontsize=10)
-    fig.tight_layout(rect=(0, 0.06, 1, 0.96))
+    fig.tight_layout(rect=(0, 0.08, 1, 0.95))
     plots.save(fig, path)
 
 
-FIGURES = {
-    "fig_6_23": lambda out_dir, path: draw_training(out_dir, "gnn", path),
-    "fig_6_24": lambda out_dir, path: draw_values(out_dir, "gnn", path),
-    "fig_6_25": lambda out_dir, path: draw_training(out_dir, "nn", path),
-    "fig_6_26": lambda out_dir, path: draw_values(out_dir, "nn", path),
-}
+DRAWS = {"training": draw_training, "values": draw_values}
+
+
+def _figure(kind, draws):
+    return lambda out_dir, path: DRAWS[draws](out_dir, kind, path)
+
+
+FIGURES = {name: _figure(kind, draws)
+           for name, (kind, draws) in configs.LATENT_PLANNING_FIGURES.items()}
 
 
 def draw_all(out_dir):

@@ -51,7 +51,7 @@ def draw_graph(out_dir, path):
     n_slots = len(slots)
     actions = np.zeros((n_slots, 4), dtype=int)
     actions[action // 4, action % 4] = 1
-    fig, axes = plt.subplots(1, 3, figsize=(17, 5.2))
+    fig, axes = plt.subplots(1, 3, figsize=(16, 4.9))
     axes[0].imshow(data["example_image"])
     axes[0].set_title("observation (action: object %d %s)" % (action // 4,
                                                               DIRECTION_LABELS[action % 4]))
@@ -65,7 +65,7 @@ def draw_graph(out_dir, path):
                       fontsize=10)
     plots.legend_outside(axes[2])
     fig.suptitle("Fig E.3 (%s)" % VARIANT_LABELS[variant], fontsize=10)
-    fig.tight_layout(rect=(0, 0, 1, 0.95))
+    fig.tight_layout(rect=(0, 0, 1, 0.97))
     plots.save(fig, path)
 
 
@@ -86,6 +86,9 @@ def _graph(ax, slots, labels):
     ax.margins(0.35)
 
 
+ENCODING_COLUMNS = 3  # Fig E.4's panels a row
+
+
 def draw_encodings(out_dir, path):
     """Fig E.4: every slot's latents, coloured by its object's true cell."""
     variant, data = _stored(out_dir)
@@ -93,10 +96,14 @@ def draw_encodings(out_dir, path):
     metrics = read_json(os.path.join(out_dir, "metrics.json"))[variant]["slots"]
     n_slots = latents.shape[1]
     size = int(positions.max()) + 1
-    fig, axes = plt.subplots(1, n_slots + 1, figsize=(4 * n_slots + 3.4, 4.4),
-                             gridspec_kw={"width_ratios": [1] * n_slots + [0.7]})
-    _colour_key(axes[-1], size)
-    for k, ax in enumerate(axes[:-1]):
+    rows = -(-(n_slots + 1) // ENCODING_COLUMNS)  # the slots and the colour key, 3 a row
+    fig, grid = plt.subplots(rows, ENCODING_COLUMNS, figsize=(4.3 * ENCODING_COLUMNS,
+                                                              4.1 * rows), squeeze=False)
+    axes = list(grid.flat)
+    for ax in axes[n_slots + 1:]:
+        ax.remove()
+    _colour_key(axes[n_slots], size)
+    for k, ax in enumerate(axes[:n_slots]):
         ax.scatter(latents[:, k, 0], latents[:, k, 1], s=4,
                    c=_cell_colours(positions[:, k], size))
         ax.set_title("slot %d: object %d (%s)\naffine R^2 %.3f, cell explains %.3f" % (
@@ -105,8 +112,8 @@ def draw_encodings(out_dir, path):
         ax.set_xlabel("slot %d, latent dimension 1" % k)
         ax.set_ylabel("slot %d, latent dimension 2" % k)
     fig.suptitle("Fig E.4: slot latents of %d training samples, coloured by the object's cell "
-                 "(red: x, blue: y) - %s" % (len(latents), VARIANT_LABELS[variant]), fontsize=10)
-    fig.tight_layout(rect=(0, 0, 1, 0.93))
+                 "(red: x, blue: y)\n%s" % (len(latents), VARIANT_LABELS[variant]), fontsize=10)
+    fig.tight_layout(rect=(0, 0, 1, 0.95))
     plots.save(fig, path)
 
 

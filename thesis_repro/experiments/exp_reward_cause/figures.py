@@ -32,9 +32,11 @@ def variables_in_order(variables):
 def draw_gradients(out_dir, path):
     mechanism = read_json(os.path.join(out_dir, "metrics.json"))["mechanism"]
     labels = conditions.in_order(mechanism)
-    fig, axes = plt.subplots(1, len(labels), figsize=(4.6 * len(labels) + 1.5, 5.2),
-                             sharey=True, squeeze=False)
-    for ax, label in zip(axes[0], labels):
+    rows = -(-len(labels) // 2)  # two panels a row
+    fig, axes = plt.subplots(rows, 2, figsize=(12.5, 5.4 * rows), sharey=True, squeeze=False)
+    for ax in axes.flat[len(labels):]:
+        ax.remove()
+    for ax, label in zip(axes.flat, labels):
         entry = mechanism[label]
         variables = variables_in_order(entry["norms"])
         x = np.arange(len(variables))
@@ -56,9 +58,9 @@ def draw_gradients(out_dir, path):
         ax.grid(axis="y", alpha=0.3)
     plots.legend_outside(axes[0][-1])
     fig.suptitle("The gradient of the reward loss (Eq 4.2, whole training set) on each "
-                 "variable of the GNN reward model: median over seeds and settings, bars "
+                 "variable of the GNN reward model:\nmedian over seeds and settings, bars "
                  "min-max; symlog axis, so an exact 0 shows as 0", fontsize=11)
-    fig.tight_layout(rect=(0, 0, 1, 0.94))
+    fig.tight_layout(rect=(0, 0, 1, 0.96))
     plots.save(fig, path)
 
 
