@@ -698,7 +698,6 @@ def _experiment_of(module):
 
 
 def test_experiments_are_leaves_and_scripts_import_only_shared_modules():
-    import glob
     crossing = []
     for path in glob.glob(os.path.join(ROOT, "thesis_repro", "experiments", "exp_*", "*.py")):
         own = os.path.basename(os.path.dirname(path))
@@ -711,3 +710,34 @@ def test_experiments_are_leaves_and_scripts_import_only_shared_modules():
     assert crossing == []
     assert _experiment_of("thesis_repro.experiments.exp_5_2_1.figures") == "exp_5_2_1"
     assert _experiment_of("thesis_repro.experiments.maze_training") is None
+
+
+def _unmapped(block, paths):
+    """The `paths` (relative to the repository) that the README's map `block` does not
+    name: a module of `thesis_repro/` by its path below it, any other file by its own; a
+    file inside an experiment's folder or `claims/` by that folder; `__init__.py` of a
+    package is its folder."""
+    named = set(re.findall(r"[\w./*-]+", block))
+    missing = []
+    for path in paths:
+        rel = path[len("thesis_repro/"):] if path.startswith("thesis_repro/") else path
+        folder, name = os.path.split(rel)
+        if rel in named or name == "__init__.py" and folder != "experiments":
+            continue
+        if folder + "/" in named and (name in named or re.match(r"experiments/exp_|claims",
+                                                                folder)):
+            continue
+        missing.append(path)
+    return missing
+
+
+def test_the_readme_s_map_names_every_module_script_and_benchmark():
+    with open(os.path.join(ROOT, "README.md")) as handle:
+        block = handle.read().split("## Where things are", 1)[1].split("```")[1]
+    paths = [os.path.relpath(p, ROOT) for pattern in (
+        "thesis_repro/**/*.py", "scripts/*.py", "scripts/*.sh", "benchmarks/*.py")
+        for p in glob.glob(os.path.join(ROOT, pattern), recursive=True)]
+    assert len(paths) > 60 and _unmapped(block, paths) == []
+    assert _unmapped("  models/gnn.py  the GNN\n", ["thesis_repro/models/gnn.py",
+                                                    "thesis_repro/models/nn.py"]) == [
+        "thesis_repro/models/nn.py"]

@@ -13,6 +13,8 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 DPI = 90
+KIND_COLOURS = {"gnn": "tab:blue", "nn": "tab:orange"}  # a model kind's colour in curves
+LATENT_KIND_LABELS = {"gnn": "GNN", "nn": "object-oriented NN"}  # Sec 4.3, 5.2.3
 CELL_AXES = ("x (cell)", "y (cell)")
 TERMINAL_COLOUR = "lightgrey"
 
@@ -168,6 +170,12 @@ def figure_legend(fig, axes, ncol):
         for handle, label in zip(*ax.get_legend_handles_labels()):
             handles.setdefault(label, handle)
     return legend_below(fig, list(handles.values()), list(handles), ncol)
+
+
+def write_markdown(path, lines):
+    """Write a Markdown file of `lines` (each without its newline) to `path`."""
+    with open(path, "w") as handle:
+        handle.write("\n".join(lines) + "\n")
 
 
 def markdown_table(header, rows):

@@ -13,7 +13,7 @@ from thesis_repro import seeding
 from thesis_repro.agents import DQNAgent, train
 from thesis_repro.envs.novel_rooms import SETTINGS
 from thesis_repro.experiments.novel_training import (
-    checkpoint_dir, new_model, planned_placements, split_of, unit_name)
+    OfModel, checkpoint_dir, new_model, planned_placements, split_of, unit_name)
 from thesis_repro.experiments.latent_planning import plan_in_room
 from thesis_repro.planning import CellsWorld, value_iteration
 from thesis_repro.planning.evaluation import every_start, score
@@ -31,18 +31,8 @@ def outcome(scores):
 
 
 @dataclasses.dataclass(frozen=True)
-class PlanJob:
+class PlanJob(OfModel):
     """A unit: a DQN in the latent world of each planned placement, one model's."""
-    setting: str
-    kind: str
-    seed: int
-    config: object
-    out_dir: str  # the run's staging folder, which holds the model's checkpoint
-    log: Progress
-
-    @property
-    def unit(self):
-        return unit_name(self.setting, self.seed, self.kind)
 
     @property
     def name(self):

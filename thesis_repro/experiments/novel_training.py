@@ -3,6 +3,8 @@ on the training placements, scored on training and held-out placements apart. Sh
 the benchmark that times a unit and measures the buffers' coverage.
 
   Config, quick_config()   the settings: Table 5.4's model, 5.2.4's DQN, what is beyond
+  OfModel           what names one model's units (setting, kind, seed), which
+                    novel_planning's PlanJob shares
   ModelJob          a unit: one model (GNN or NN, 5.2.3's architecture, K slots) of one
                     setting and seed
   coverage(buffer)  how many (placement, agent cell) pairs a buffer holds
@@ -165,19 +167,26 @@ def transition_scores(model, buffer):
 
 
 @dataclasses.dataclass(frozen=True)
-class ModelJob:
-    """A unit: one latent world model of one kind for one setting and seed."""
+class OfModel:
+    """What the units of one model share: its setting, kind and seed, which name it
+    (`unit_name`), and the run's config, staging folder (which holds its checkpoint) and
+    log."""
     setting: str
     kind: str
     seed: int
     config: Config
     out_dir: str
-    resume_dir: str  # where training keeps its last finished epoch (units.partial_dir)
     log: Progress
 
     @property
     def unit(self):
         return unit_name(self.setting, self.seed, self.kind)
+
+
+@dataclasses.dataclass(frozen=True)
+class ModelJob(OfModel):
+    """A unit: one latent world model of one kind for one setting and seed."""
+    resume_dir: str  # where training keeps its last finished epoch (units.partial_dir)
 
     @property
     def name(self):

@@ -25,7 +25,6 @@ from thesis_repro.models import KINDS
 
 plt = plots.plt
 KIND_LABELS = {"gnn": "GNN", "nn": "NN"}
-KIND_COLOURS = {"gnn": "tab:blue", "nn": "tab:orange"}
 PART_STYLES = {"transition": "-", "reward": "--"}
 OBJECT_COLOURS = {"obstacle": "black", "target": "tab:green", "agent": "tab:red"}
 # Predicted positions: the agent's many dots underneath, the static objects as hollow
@@ -95,7 +94,7 @@ def draw_curves(out_dir, regime, size, path):
         for col, (key, (ylabel, title)) in enumerate(CURVE_LABELS.items()):
             ax = axes[row, col]
             lines = [(history["%s_%s" % (key, part)], dict(
-                linestyle=style, color=KIND_COLOURS[kind],
+                linestyle=style, color=plots.KIND_COLOURS[kind],
                 label="%s %s" % (KIND_LABELS[kind], part)))
                 for kind, history in curves[setting_name(regime, name)].items()
                 for part, style in PART_STYLES.items()]
@@ -282,5 +281,4 @@ def write_summary(out_dir):
         "setting", "model", "test T MSE", "test R MSE", "test T exact", "test R exact",
         "R on target (test)", "maze T MSE agent", "maze T MSE static", "maze T exact",
         "maze R exact", "s/epoch"), rows)
-    with open(os.path.join(out_dir, "summary.md"), "w") as handle:
-        handle.write("\n".join(lines) + "\n")
+    plots.write_markdown(os.path.join(out_dir, "summary.md"), lines)

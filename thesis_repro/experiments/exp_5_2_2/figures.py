@@ -114,5 +114,4 @@ def _write_table(metrics, path):
     lines += plots.markdown_table(("maze pair", "mazes", "agent", "reaches target",
                                    "optimal path", "greedy action optimal",
                                    "mean abs(V - V*)"), rows)
-    with open(path, "w") as handle:
-        handle.write("\n".join(lines) + "\n")
+    plots.write_markdown(path, lines)

@@ -18,7 +18,6 @@ from thesis_repro.experiments.common.output_folders import draw_figures
 from thesis_repro.models import representation
 
 plt = plots.plt
-KIND_LABELS = {"gnn": "GNN", "nn": "object-oriented NN"}
 SLOT_COLOURS = ("tab:orange", "tab:purple", "tab:cyan", "tab:olive", "tab:pink")
 MIN_SPAN = 1.0  # Fig 6.14b's axes span at least this much of the latent space
 COINCIDE = 0.02  # Fig 6.14b: nodes nearer than this (in latent units) are drawn apart
@@ -103,8 +102,8 @@ def draw_curves(out_dir, kind, path):
     fig, ax = plt.subplots(figsize=(9, 4.5))
     plots.loss_panel(ax, plots.term_lines(curves, "total (Eq 5.3)"),
                      "loss (mean over the epoch's batches)",
-                     "Training curves, %s environment model (seed %d)" % (KIND_LABELS[kind],
-                                                                         seed))
+                     "Training curves, %s environment model (seed %d)" % (
+                         plots.LATENT_KIND_LABELS[kind], seed))
     ax.axvline(best, color="grey", linestyle=":", label="best epoch (kept), %d" % best)
     plots.legend_outside(ax)
     fig.tight_layout()
@@ -124,7 +123,7 @@ def draw_slots(out_dir, kind, path):
         ax.set_xlabel(names[0])
         ax.set_ylabel(names[1])
         ax.set_title("%s, slot %d (%s)" % (
-            KIND_LABELS[kind], k + 1, "elements %d-%d" % (2 * k + 1, 2 * k + 2)
+            plots.LATENT_KIND_LABELS[kind], k + 1, "elements %d-%d" % (2 * k + 1, 2 * k + 2)
             if kind == "nn" else "node %d" % (k + 1)))
         plots.colour_bar(fig, points, ax, "reward of reaching the state")
     fig.suptitle("Latent state of all %d buffer samples (seed %d)" % (len(latents), seed))
@@ -161,7 +160,7 @@ def draw_masks(out_dir, kind, path):
     for ax in axes:
         ax.set_xticks([])
         ax.set_yticks([])
-    fig.suptitle("%s environment model (seed %d)" % (KIND_LABELS[kind], seed))
+    fig.suptitle("%s environment model (seed %d)" % (plots.LATENT_KIND_LABELS[kind], seed))
     fig.tight_layout()
     plots.save(fig, path)
 
@@ -178,7 +177,7 @@ def draw_pca(out_dir, path, kind="nn"):
     ax.set_xlabel("principal component 1 (%.0f%% of the variance)" % (100 * explained[0]))
     ax.set_ylabel("principal component 2 (%.0f%%)" % (100 * explained[1]))
     ax.set_title("PCA of the %d-d state vector, %s (seed %d)" % (
-        vectors.shape[1], KIND_LABELS[kind], seed))
+        vectors.shape[1], plots.LATENT_KIND_LABELS[kind], seed))
     fig.tight_layout()
     plots.save(fig, path)
 
@@ -239,5 +238,4 @@ def write_summary(out_dir):
           cell(s, "agent_slot_affine_r2", "%.2f"), cell(s, "smallest_variance_share", "%.3f"),
           cell(s, "distinct_latent_points", "%.1f")]
          for kind, s in metrics["over_seeds"].items()])
-    with open(os.path.join(out_dir, "summary.md"), "w") as handle:
-        handle.write("\n".join(lines) + "\n")
+    plots.write_markdown(os.path.join(out_dir, "summary.md"), lines)

@@ -16,7 +16,6 @@ from thesis_repro import configs, plots
 from thesis_repro.experiments.common.json_files import read_json
 from thesis_repro.experiments.common.output_folders import draw_figures
 
-KIND_LABELS = {"gnn": "GNN", "nn": "object-oriented NN"}
 MOVING_AVERAGE = 10  # Fig 6.23b, 6.25b: "Moving average over 10 episodes"
 
 
@@ -59,9 +58,9 @@ def draw_training(out_dir, kind, path):
     axes[1].set_ylabel("return of the episode\n(moving average over %d)" % MOVING_AVERAGE)
     axes[1].set_title("b) cumulative reward per episode", fontsize=10)
     plots.legend_outside(axes[1])
-    fig.suptitle("DQN trained in the latent space of the %s model (%s)\n%s"
-                 % (KIND_LABELS[kind], unit.replace("_", " "), configs.episode_end_line(
-                     read_json(os.path.join(out_dir, "run.json"))["config"])), fontsize=11)
+    reading = configs.episode_end_line(read_json(os.path.join(out_dir, "run.json"))["config"])
+    fig.suptitle("DQN trained in the latent space of the %s model (%s)\n%s" % (
+        plots.LATENT_KIND_LABELS[kind], unit.replace("_", " "), reading), fontsize=11)
     fig.tight_layout()
     plots.save(fig, path)
 
@@ -71,6 +70,23 @@ def _grid(values):
 
 
 GAP_LABEL = "max_a Q(E(o), a) - V*(s)"
+
+
+def _value_panels(entry, scores, gamma, kind):
+    """Panels a-c: (grid, title, colour-bar label, colour map, colour scale)."""
+    q, v_star = _grid(entry["values"]), _grid(entry["v_star"])
+    reached = ("reaches the goal in %d steps (shortest %d)" % (
+        scores["path_length"], scores["shortest_path_length"]) if scores["reaches_target"]
+        else "does not reach the goal")
+    gap = max(np.abs(plots.value_range([q - v_star], entry["target"])))
+    return (
+        (q, "a) max_a Q(E(o)), DQN in the %s latent model\ngreedy policy in MiniGrid %s"
+         % (plots.LATENT_KIND_LABELS[kind], reached), "max_a Q(E(o), a)", "viridis",
+         plots.value_range([q], entry["target"])),
+        (v_star, "b) exact V* (value iteration, gamma %.2f)" % gamma, "V*(s)", "viridis",
+         plots.value_range([v_star], entry["target"])),
+        (q - v_star, "c) the DQN's value minus V*\nmean |V - V*| over non-goal cells %.2f"
+         % scores["value_mae"], GAP_LABEL, "RdBu_r", (-gap, gap)))
 
 
 def draw_values(out_dir, kind, path):
@@ -83,22 +99,9 @@ def draw_values(out_dir, kind, path):
     """
     unit = _unit(out_dir, kind)
     entry = read_json(os.path.join(out_dir, "maps.json"))[unit]
-    scores = read_json(os.path.join(out_dir, "metrics.json"))[unit]
     config = read_json(os.path.join(out_dir, "run.json"))["config"]
-    gamma = config["dqn"]["gamma"]
-    q, v_star = _grid(entry["values"]), _grid(entry["v_star"])
-    reached = ("reaches the goal in %d steps (shortest %d)" % (
-        scores["path_length"], scores["shortest_path_length"]) if scores["reaches_target"]
-        else "does not reach the goal")
-    gap = max(np.abs(plots.value_range([q - v_star], entry["target"])))
-    panels = (
-        (q, "a) max_a Q(E(o)), DQN in the %s latent model\ngreedy policy in MiniGrid %s"
-         % (KIND_LABELS[kind], reached), "max_a Q(E(o), a)", "viridis",
-         plots.value_range([q], entry["target"])),
-        (v_star, "b) exact V* (value iteration, gamma %.2f)" % gamma, "V*(s)", "viridis",
-         plots.value_range([v_star], entry["target"])),
-        (q - v_star, "c) the DQN's value minus V*\nmean |V - V*| over non-goal cells %.2f"
-         % scores["value_mae"], GAP_LABEL, "RdBu_r", (-gap, gap)))
+    panels = _value_panels(entry, read_json(os.path.join(out_dir, "metrics.json"))[unit],
+                           config["dqn"]["gamma"], kind)
     fig, axes = plots.plt.subplots(1, 3, figsize=(15, 5.1))
     for ax, (grid, title, label, cmap, (low, high)) in zip(axes, panels):
         image = plots.value_map(ax, grid, entry["start"], entry["target"], low, high, title,
@@ -110,8 +113,8 @@ def draw_values(out_dir, kind, path):
     plots.figure_legend(fig, axes, ncol=2)
     fig.suptitle("DQN in the latent space of the %s model (%s): panels a and b each on their "
                  "own colour scale, c centred on 0; the goal is terminal (grey)\n%s" % (
-                     KIND_LABELS[kind], unit.replace("_", " "), configs.episode_end_line(config)),
-                 fontsize=10)
+                     plots.LATENT_KIND_LABELS[kind], unit.replace("_", " "),
+                     configs.episode_end_line(config)), fontsize=10)
     fig.tight_layout(rect=(0, 0.08, 1, 0.95))
     plots.save(fig, path)
 

@@ -135,5 +135,4 @@ def tables(metrics):
 
 def write_tables(out_dir):
     metrics = read_json(os.path.join(out_dir, "metrics.json"))
-    with open(os.path.join(out_dir, "summary.md"), "w") as handle:
-        handle.write("\n".join(tables(metrics)) + "\n")
+    plots.write_markdown(os.path.join(out_dir, "summary.md"), tables(metrics))

@@ -110,5 +110,4 @@ def plot(out_dir):
         [[setting, kind] + ["-" if v is None else "%.3g" % v for v in (
             reader(scores) for reader in maze_training.SUMMARISED.values())]
          for setting, kinds in metrics["models"].items() for kind, scores in kinds.items()])
-    with open(os.path.join(out_dir, "summary.md"), "w") as handle:
-        handle.write("\n".join(lines) + "\n")
+    plots.write_markdown(os.path.join(out_dir, "summary.md"), lines)

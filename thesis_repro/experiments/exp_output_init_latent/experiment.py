@@ -192,5 +192,4 @@ def plot(out_dir):
     lines += plots.markdown_table(["number", "model"] + ["output layers %s" % label
                                                          for label in INITS], rows)
     lines += ["", "Seed by seed (a yes/no number: 1 or 0).", ""] + _per_seed(metrics)
-    with open(os.path.join(out_dir, "summary.md"), "w") as handle:
-        handle.write("\n".join(lines) + "\n")
+    plots.write_markdown(os.path.join(out_dir, "summary.md"), lines)

@@ -255,5 +255,4 @@ def write(out_dir):
         [name, where, "%d of %d" % (c["holds"], c["seeds"])]
         for name, per in metrics["seed_counts"].items() for where, c in per.items()])
     lines += ["", "## Seed by seed", ""] + _per_seed_table(metrics)
-    with open(os.path.join(out_dir, "summary.md"), "w") as handle:
-        handle.write("\n".join(lines) + "\n")
+    plots.write_markdown(os.path.join(out_dir, "summary.md"), lines)
