@@ -52,6 +52,54 @@ def pytest_collection_modifyitems(items):
                 sorted(d.argname for d in shared)))))
 
 
+# The last stored durations (`--durations`, the slowest kept), read to start the slowest
+# work first: the longest-processing-time-first rule, which stops one long group or test,
+# started last, from running alone at the end of the suite.
+DURATIONS = os.path.join(os.path.dirname(os.path.dirname(__file__)), "results",
+                         "benchmarks", "test_suite_durations.txt")
+
+
+def stored_seconds(path=DURATIONS):
+    """`{scope: seconds}` of the stored durations: an xdist group's tests summed under its
+    name, a test of none under its node id (pytest-xdist's loadgroup scopes)."""
+    seconds = {}
+    with open(path) as handle:
+        for line in handle:
+            parts = line.split()
+            if len(parts) == 3 and parts[0].endswith("s") and parts[1] in (
+                    "setup", "call", "teardown"):
+                nodeid = parts[2]
+                scope = nodeid.rsplit("@", 1)[1] if "@" in nodeid.rsplit("]", 1)[-1] \
+                    else nodeid
+                seconds[scope] = seconds.get(scope, 0.0) + float(parts[0][:-1])
+    return seconds
+
+
+def pytest_xdist_make_scheduler(config, log):
+    """`--dist loadgroup`, its scopes sent out the slowest first by `stored_seconds` (the
+    rest, unmeasured, after them in xdist's own order)."""
+    if config.getvalue("dist") != "loadgroup":
+        return None
+    from xdist.scheduler import LoadGroupScheduling
+
+    class SlowestFirst(LoadGroupScheduling):
+        def schedule(self):
+            if self.collection is None and self.collection_is_completed:
+                self._sort_on_first_assignment = True
+            super().schedule()
+
+        def _assign_work_unit(self, node):
+            if getattr(self, "_sort_on_first_assignment", False):
+                self._sort_on_first_assignment = False
+                known = stored_seconds()
+                order = sorted(self.workqueue, key=lambda scope: -known.get(scope, 0.0))
+                self.workqueue = type(self.workqueue)(
+                    (scope, self.workqueue[scope]) for scope in order)
+            super()._assign_work_unit(node)
+
+    return SlowestFirst(config, log)
+
+
 def refused(capsys, argv):
     """The driver's refusal of `argv`: exit status 2 and one line on stderr, no traceback
     (argparse's errors too: no usage block). Returns that line."""

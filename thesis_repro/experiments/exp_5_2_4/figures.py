@@ -115,7 +115,7 @@ def draw_values(out_dir, kind, path):
                  "own colour scale, c centred on 0; the goal is terminal (grey)\n%s" % (
                      plots.LATENT_KIND_LABELS[kind], unit.replace("_", " "),
                      configs.episode_end_line(config)), fontsize=10)
-    fig.tight_layout(rect=(0, 0.08, 1, 0.95))
+    fig.tight_layout(rect=(0, 0.1, 1, 0.95))
     plots.save(fig, path)
 
 
