@@ -35,6 +35,14 @@ def _free_port():
         return probe.getsockname()[1]
 
 
+def _command_line(pid):
+    try:
+        with open("/proc/%d/cmdline" % pid, "rb") as handle:
+            return handle.read().replace(b"\0", b" ").decode(errors="replace")
+    except OSError:
+        return ""
+
+
 def _processes_under(folder):
     """The pids of the processes whose command line names `folder` (this cluster's)."""
     found = []
@@ -48,21 +56,43 @@ def _processes_under(folder):
     return found
 
 
+def _cluster_processes(folder, client_port):
+    """This cluster's processes: those whose command line names its temp folder, and its
+    Ray Client server, which names only its port."""
+    return sorted(set(_processes_under(folder))
+                  | set(_processes_under("--port=%d" % client_port)))
+
+
+@dataclasses.dataclass(frozen=True)
+class Cluster:
+    """A test cluster: the address to join, and what finds its processes."""
+    address: str
+    folder: str  # its --temp-dir
+    client_port: int  # its Ray Client server's
+
+    def processes(self):
+        return _cluster_processes(self.folder, self.client_port)
+
+
 @pytest.fixture(scope="session")
 def ray_cluster():
-    """The address of a two-node Ray cluster on loopback, stopped (its processes alone)
-    when the session ends."""
-    folder, port = tempfile.mkdtemp(prefix="ray_", dir="/tmp"), _free_port()
+    """The address of a two-node Ray cluster on this machine, stopped (its processes alone)
+    when the session ends. Ray puts the machine's own interface address in place of
+    127.0.0.1 (traffic stays on the machine); the head's Ray Client server, which the
+    tests do not use, gets a free port of its own instead of Ray's fixed 10001."""
+    folder, port, client_port = (tempfile.mkdtemp(prefix="ray_", dir="/tmp"), _free_port(),
+                                 _free_port())
     address = "127.0.0.1:%d" % port
     try:
         subprocess.run(RAY + ["start", "--head", "--port", str(port), "--temp-dir", folder,
-                              "--include-dashboard", "false"] + NODE, check=True,
+                              "--include-dashboard", "false", "--ray-client-server-port",
+                              str(client_port)] + NODE, check=True,
                        stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
         subprocess.run(RAY + ["start", "--address", address] + NODE, check=True,
                        stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-        yield address
+        yield Cluster(address=address, folder=folder, client_port=client_port)
     finally:
-        for pid in _processes_under(folder):
+        for pid in _cluster_processes(folder, client_port):
             try:
                 os.kill(pid, signal.SIGKILL)
             except OSError:
@@ -93,19 +123,23 @@ def test_a_quick_run_on_the_cluster_reads_its_inputs_through_ray_and_equals_the_
     unit = "seed_1/nn"
     process = _driver(["--experiment", "5.2.4", "--quick", "--only", unit,
                        "--inputs", str(quick_5_2_4.parent), "--out", str(tmp_path),
-                       "--cluster", ray_cluster])
+                       "--cluster", ray_cluster.address])
     printed = process.communicate()[0].decode()
     assert process.returncode == 0, printed[-3000:]
-    assert "1 unit(s) to run on the Ray cluster at %s" % ray_cluster in printed
+    assert "1 unit(s) to run on the Ray cluster at %s" % ray_cluster.address in printed
     fresh = tmp_path / "5.2.4"
     assert _without_timings(_json(fresh / "metrics.json")[unit]) == \
         _without_timings(_json(quick_5_2_4 / "metrics.json")[unit])
     for name in ("maps.json", "histories.json"):
         assert _json(fresh / name)[unit] == _json(quick_5_2_4 / name)[unit], name
     record = _json(fresh / "run.json")
-    assert record["cluster"] == ray_cluster and record["unit_numerics"]["mixed"] is False
+    assert record["cluster"] == ray_cluster.address
+    assert record["unit_numerics"]["mixed"] is False
     assert record["unit_numerics"]["distinct"][0]["portable_numerics"] is True
     assert os.listdir(str(fresh / "tensorboard" / "seed_1" / "nn"))  # came back
+    commands = [_command_line(pid) for pid in ray_cluster.processes()]
+    assert any("ray.util.client.server" in c and "--port=%d" % ray_cluster.client_port in c
+               for c in commands)  # so that the session's end stops it too
 
 
 def test_a_worker_killed_mid_unit_runs_its_unit_again_and_the_run_ends_equal(
@@ -113,7 +147,7 @@ def test_a_worker_killed_mid_unit_runs_its_unit_again_and_the_run_ends_equal(
     """Appendix E's units write checkpoints, latents and TensorBoard files on the node:
     they come back through Ray, also after the worker of one was killed."""
     process = _driver(["--experiment", "E", "--quick", "--out", str(tmp_path), "--cluster",
-                       ray_cluster])
+                       ray_cluster.address])
     killed, deadline = None, time.time() + 120
     while killed is None and time.time() < deadline and process.poll() is None:
         running = [p for p in _processes_under("ray::_task") if p != process.pid]

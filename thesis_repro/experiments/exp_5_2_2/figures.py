@@ -69,7 +69,7 @@ def draw_setting(out_dir, setting, path):
     grids["v_star"] = _grid(entries["true"]["v_star"])
     start, target = entries["true"]["start"], entries["true"]["target"]
     low, high = plots.value_range(grids.values(), target)
-    fig, axes = plots.plt.subplots(2, 2, figsize=(9.6, 10))
+    fig, axes = plots.plt.subplots(2, 2, figsize=(9.6, 10.8))
     for ax, (key, title) in zip(axes.flat, PANELS):
         title = _title(key, title, metrics.get(key))
         image = plots.value_map(ax, grids[key], start, target, low, high, title)
@@ -84,7 +84,7 @@ def draw_setting(out_dir, setting, path):
                                                   configs.episode_end_line(config)),
                  fontsize=11)
     plots.figure_legend(fig, axes.flat, ncol=2)
-    fig.tight_layout(rect=(0, 0.06, 1, 0.95))
+    fig.tight_layout(rect=(0, 0.06, 1, 0.95), h_pad=2.0)
     plots.save(fig, path)
 
 
