@@ -6,7 +6,9 @@ Reads the stored runs of 5.2.2 (seed 1, on the committed 5.2.1 models) and 5.2.4
 `<results>/episode_end/readings.json` and `readings.md`: per reading, success and
 shortest paths, value error against exact V*, the largest max_a Q over the non-target
 cells (App F: "the maximum value it can have is -1"), and for 5.2.4 the mean gap between
-the predicted and the true return per episode (Fig 6.23b).
+the predicted and the true return per episode (Fig 6.23b); and a table of each reading's
+figures, where a reading's figure that draws the same data as the default reading's is
+named once and its copy removed (it would differ only in the reading its title names).
 
   python scripts/episode_end_readings.py            # reads results/, writes results/episode_end/
 
@@ -253,6 +255,17 @@ def copies(results, data):
                 path, os.path.join(results, FOLDER, cell))]
 
 
+def _figure_cell(cells, reading):
+    """A figure table's cell: the link to the figure `reading` shows, and whether it is the
+    default reading's."""
+    if not cells[reading]:
+        return "-"
+    same = reading != EPISODE_END and cells[reading] == cells[EPISODE_END]
+    name = os.path.splitext(os.path.basename(cells[reading]))[0]
+    return "[%s](%s)%s" % (name, cells[reading], " (same as `%s`)" % EPISODE_END if same
+                           else "")
+
+
 def _figure_lines(table):
     lines = ["", "## Figures, reading by reading", "",
              "Each cell is the stored figure of that reading (relative to `results/%s/`); "
@@ -265,10 +278,7 @@ def _figure_lines(table):
             shows = VALUE_MAP_FIGURES.get(name) or "%s model, %s" % LATENT_PLANNING_FIGURES[name]
             lines.append("| Fig %s (%s) | %s | %s |" % (
                 name[len("fig_"):].replace("_", "."), experiment, shows.replace("_", " "),
-                                                   " | ".join(
-                "[%s](%s)%s" % (name, cells[r], " (same as `%s`)" % EPISODE_END
-                                if r != EPISODE_END and cells[r] == cells[EPISODE_END]
-                                else "") if cells[r] else "-" for r in EPISODE_ENDS)))
+                " | ".join(_figure_cell(cells, r) for r in EPISODE_ENDS)))
     return lines
 
 
