@@ -16,6 +16,7 @@ Where each reading's runs are: `<results>/episode_end/<reading>/<id>/`, and for 
 default reading of the run that made `<results>/<id>/` that folder itself.
 """
 import argparse
+import functools
 import math
 import os
 import sys
@@ -212,15 +213,16 @@ LATENT_FILES = {"training": ("histories.json", "metrics.json"),
                 "values": ("maps.json", "metrics.json")}
 
 
-def figure_entries(folder, experiment, name):
-    """The data figure `name` of the run in `folder` draws (its entries of the run's files)."""
+def figure_entries(folder, experiment, name, read=read_json):
+    """The data figure `name` of the run in `folder` draws (its entries of the run's files),
+    each file read by `read`."""
     if experiment == "5.2.2":
         key, files = VALUE_MAP_FIGURES[name], ("maps.json", "metrics.json")
     else:
         kind, draws = LATENT_PLANNING_FIGURES[name]
-        key = "seed_%d/%s" % (read_json(os.path.join(folder, "run.json"))["seed"], kind)
+        key = "seed_%d/%s" % (read(os.path.join(folder, "run.json"))["seed"], kind)
         files = LATENT_FILES[draws]
-    return [read_json(os.path.join(folder, f)).get(key) for f in files]
+    return [read(os.path.join(folder, f)).get(key) for f in files]
 
 
 def figures(results, folders):
@@ -228,7 +230,7 @@ def figures(results, folders):
     `<results>/episode_end/`. A reading's figure that draws the same data as the default
     reading's is the default's: it is not stored twice (it would differ only in its
     title's reading; `copies` names the files to remove)."""
-    table = {}
+    table, read = {}, functools.lru_cache(maxsize=None)(read_json)  # each file once
     for experiment, names in (("5.2.2", VALUE_MAP_FIGURES), ("5.2.4", LATENT_PLANNING_FIGURES)):
         default = folders[EPISODE_END][experiment]
         for name in names:
@@ -236,8 +238,8 @@ def figures(results, folders):
             for reading in EPISODE_ENDS:
                 folder = folders[reading][experiment]
                 if reading != EPISODE_END and default and folder and figure_entries(
-                        os.path.join(results, folder), experiment, name) == figure_entries(
-                        os.path.join(results, default), experiment, name):
+                        os.path.join(results, folder), experiment, name, read) == figure_entries(
+                        os.path.join(results, default), experiment, name, read):
                     folder = default
                 png = folder and os.path.join(results, folder, name + ".png")
                 row[reading] = (png and os.path.exists(png) and

@@ -172,12 +172,7 @@ def draw_outliers(out_dir, path, setting="fixed_3x3_2_rooms"):
                    linewidths=1.5, label="true (ring)", zorder=2)
         ax.scatter(guess[:, 0], guess[:, 1], color="tab:blue", s=30, label="predicted",
                    zorder=3)
-        far = np.abs(true - guess).max(axis=1) > SHOWN_ERROR
-        ax.plot(np.stack([true[far, 0], guess[far, 0]]), np.stack([true[far, 1],
-                                                                   guess[far, 1]]),
-                color="tab:orange", zorder=4)
-        ax.plot([], [], color="tab:orange",
-                label="true to predicted (more than %.1f cell apart)" % SHOWN_ERROR)
+        far = _join_far(ax, true, guess)
         _grid(ax, layout["size"])
         before = tuple(int(v) for v in test["states"][worst, -1])
         ax.scatter([before[0]], [before[1]], s=320, facecolors="none", edgecolors="tab:red",
@@ -197,6 +192,17 @@ def draw_outliers(out_dir, path, setting="fixed_3x3_2_rooms"):
     plots.save(fig, path)
 
 
+def _join_far(ax, true, guess, **style):
+    """Lines from each true position `[n, 2]` to its prediction, above the markers, where
+    they lie more than `SHOWN_ERROR` cell apart; returns which do."""
+    far = np.abs(true - guess).max(axis=1) > SHOWN_ERROR
+    ax.plot(np.stack([true[far, 0], guess[far, 0]]), np.stack([true[far, 1], guess[far, 1]]),
+            color="tab:orange", zorder=4, **style)
+    ax.plot([], [], color="tab:orange",
+            label="true to predicted (more than %.1f cell apart)" % SHOWN_ERROR)
+    return far
+
+
 def draw_errors(out_dir, path, settings=("random_3x3_2_rooms", "random_5x5_2_rooms")):
     """Fig F.5: every true next position (a grey ring) joined to its prediction (random
     2-room mazes), the joining lines drawn above the markers where the error exceeds
@@ -214,12 +220,7 @@ def draw_errors(out_dir, path, settings=("random_3x3_2_rooms", "random_5x5_2_roo
             ax.scatter(true[:, 0], true[:, 1], **TRUE_MARKER)
             for index, obj in enumerate(_object_kinds(test["next_states"].shape[1])):
                 _predicted(ax, predicted[:, index], obj)
-            wrong = np.abs(true - guess).max(axis=1) > SHOWN_ERROR
-            ax.plot(np.stack([true[wrong, 0], guess[wrong, 0]]),
-                    np.stack([true[wrong, 1], guess[wrong, 1]]), color="tab:orange",
-                    linewidth=1.2, zorder=4)
-            ax.plot([], [], color="tab:orange",
-                    label="true to predicted (more than %.1f cell apart)" % SHOWN_ERROR)
+            wrong = _join_far(ax, true, guess, linewidth=1.2)
             _grid(ax, size)
             ax.set_title("%s predicted states, %s, %s model\n%d of %d positions more than "
                          "%.1f cell off" % (_letter(axes, ax), setting.replace("_", " "),

@@ -20,7 +20,7 @@ from thesis_repro.models import representation
 plt = plots.plt
 SLOT_COLOURS = ("tab:orange", "tab:purple", "tab:cyan", "tab:olive", "tab:pink")
 MIN_SPAN = 1.0  # Fig 6.14b's axes span at least this much of the latent space
-COINCIDE = 0.02  # Fig 6.14b: nodes nearer than this (in latent units) are drawn apart
+COINCIDE = 0.02  # Fig 6.14b: nodes nearer than this (latent units) are drawn concentric
 
 
 def _stored(out_dir, kind):

@@ -27,14 +27,15 @@ def moving_average(values, window):
     return (sums[1:] - sums[np.arange(1, len(values) + 1) - counts]) / counts
 
 
-def _unit(out_dir, kind):
-    seed = read_json(os.path.join(out_dir, "run.json"))["seed"]
-    return "seed_%d/%s" % (seed, kind)
+def _unit(record, kind):
+    """The unit of `kind` at the run's seed, from its run.json `record`."""
+    return "seed_%d/%s" % (record["seed"], kind)
 
 
 def draw_training(out_dir, kind, path):
     """Fig 6.23 / 6.25: the DQN's loss and its predicted and true returns."""
-    unit = _unit(out_dir, kind)
+    record = read_json(os.path.join(out_dir, "run.json"))
+    unit = _unit(record, kind)
     history = read_json(os.path.join(out_dir, "histories.json"))[unit]
     scores = read_json(os.path.join(out_dir, "metrics.json"))[unit]
     episodes = np.arange(1, len(history["returns"]) + 1)
@@ -58,7 +59,7 @@ def draw_training(out_dir, kind, path):
     axes[1].set_ylabel("return of the episode\n(moving average over %d)" % MOVING_AVERAGE)
     axes[1].set_title("b) cumulative reward per episode", fontsize=10)
     plots.legend_outside(axes[1])
-    reading = configs.episode_end_line(read_json(os.path.join(out_dir, "run.json"))["config"])
+    reading = configs.episode_end_line(record["config"])
     fig.suptitle("DQN trained in the latent space of the %s model (%s)\n%s" % (
         plots.LATENT_KIND_LABELS[kind], unit.replace("_", " "), reading), fontsize=11)
     fig.tight_layout()
@@ -97,9 +98,9 @@ def draw_values(out_dir, kind, path):
     values are far off would otherwise flatten `V*` into one colour; panel c's is centred
     on 0.
     """
-    unit = _unit(out_dir, kind)
+    record = read_json(os.path.join(out_dir, "run.json"))
+    unit, config = _unit(record, kind), record["config"]
     entry = read_json(os.path.join(out_dir, "maps.json"))[unit]
-    config = read_json(os.path.join(out_dir, "run.json"))["config"]
     panels = _value_panels(entry, read_json(os.path.join(out_dir, "metrics.json"))[unit],
                            config["dqn"]["gamma"], kind)
     fig, axes = plots.plt.subplots(1, 3, figsize=(15, 5.1))
