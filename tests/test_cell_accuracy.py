@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from thesis_repro.models.cell_accuracy import (accuracy, action_sequences, cell_accuracies,
-                                               nearest)
+                                               nearest, rollout_accuracies)
 
 SIZE, GOAL = 5, (4, 4)
 MOVES = ((-1, 0), (1, 0), (0, -1), (0, 1))  # left, right, up, down, as Environment 2
@@ -82,3 +82,22 @@ def test_a_model_that_never_moves_is_right_where_the_true_path_ends_at_its_start
         first, _, paths = action_sequences(starts, k, move, GOAL, 4, rng)
         back = np.mean([tuple(p[-1]) == starts[i] for i, p in zip(first, paths)])
         assert scores["k_step"][str(k)]["all_slots"] == pytest.approx(back)
+
+
+def test_each_slot_alone_is_read_against_that_slot_of_the_codes():
+    """Slot 0 moves exactly and is always right; slot 1 is the same in every code, so its
+    reading is a tie that goes to the first cell, (0, 0): right only where the truth is
+    (0, 0), i.e. 4 of the 96 one-step pairs (left and up from it, left from (1, 0), up
+    from (0, 1))."""
+    readings = {"all_slots": None, "slot_0": 0, "slot_1": 1}
+    scores = rollout_accuracies(_exact, codes_of(CELLS), CELLS, move, GOAL, 4,
+                                np.random.RandomState(3), readings)
+    assert scores["one_step"] == {"pairs": 96, "all_slots": 1.0, "slot_0": 1.0,
+                                  "slot_1": pytest.approx(4 / 96.0)}
+    rng = np.random.RandomState(3)
+    for k in ("1", "5", "10"):
+        _, _, paths = action_sequences([c for c in CELLS if c != GOAL], int(k), move, GOAL, 4,
+                                       rng)
+        at_origin = np.mean([tuple(p[-1]) == (0, 0) for p in paths])
+        assert scores["k_step"][k]["slot_0"] == 1.0
+        assert scores["k_step"][k]["slot_1"] == pytest.approx(at_origin)

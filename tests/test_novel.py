@@ -12,22 +12,27 @@ from thesis_repro.envs.novel_rooms import SETTINGS, held_out_placements
 from thesis_repro.experiments import novel_planning as planning
 from thesis_repro.experiments.exp_novel import experiment
 from thesis_repro.experiments.novel_training import (
-    coverage, placement_accuracy, planned_placements, slot_object_r2, split_of,
-    training_buffer)
+    coverage, placement_accuracy, placement_transitions, planned_placements, slot_object_r2,
+    split_of, training_buffer)
 
 
 class _CellModel(object):
     """A hand-made model: a room's image encodes as its agent's cell in slot 0, and the
-    transition predicts no move at all."""
+    transition predicts no move at all; its reward is `reward(cell, action)`."""
 
-    def __init__(self, room):
+    def __init__(self, room, reward=lambda cell, action: 0.0):
         self.cells = {room.observation_at(c).tobytes(): c for c in room.free_cells()}
+        self.reward = reward
 
     def encode(self, images):
         return np.array([[self.cells[i.tobytes()]] for i in images], np.float32)
 
     def next_latents(self, latents, actions):
         return latents
+
+    def predict(self, latents, actions):
+        return latents, np.array([self.reward(tuple(int(v) for v in z[0]), a)
+                                  for z, a in zip(latents, actions)])
 
 
 def test_per_placement_accuracy_on_hand_made_encodings():
@@ -37,6 +42,20 @@ def test_per_placement_accuracy_on_hand_made_encodings():
     assert placement_accuracy(_CellModel(room), room) == pytest.approx(23 / 92.0)
     open_room = MiniGridMaze(goal=(2, 2))  # no obstacle: 20 wall moves of 24 x 4
     assert placement_accuracy(_CellModel(open_room), open_room) == pytest.approx(20 / 96.0)
+
+
+def test_a_placement_s_transitions_and_rewards_on_hand_made_encodings():
+    """The same no-move model at one step as above; a reward model that is Eq 5.2 exactly
+    has MSE 0 and predicts every move onto the goal terminal, a constant 0 none."""
+    room = MiniGridMaze(goal=(2, 2), obstacle=(3, 2))
+    exact = _CellModel(room, reward=lambda cell, action: room.reward(room.move(cell, action)))
+    scores = placement_transitions(exact, room, np.random.RandomState(0))
+    assert scores["cell_accuracy"]["one_step"] == {
+        "pairs": 92, "all_slots": pytest.approx(23 / 92.0), "slot_0": pytest.approx(23 / 92.0)}
+    assert set(scores["cell_accuracy"]["k_step"]) == {"1", "5", "10"}
+    assert scores["reward"]["mse"] == 0.0 and scores["reward"]["target_exact_rate"] == 1.0
+    zero = placement_transitions(_CellModel(room), room, np.random.RandomState(0))
+    assert zero["reward"]["target_exact_rate"] == 0.0 and zero["reward"]["mse"] > 0
 
 
 def test_decoupling_finds_the_slot_that_follows_each_object():
@@ -89,7 +108,11 @@ def test_the_quick_run_scores_both_splits_and_records_its_coverage(quick_novel):
         seed = metrics[setting]["seed_1"]
         assert set(seed) == {"gnn", "nn", "model_free"}
         assert {o["split"] for o in seed["gnn"]["planning"].values()} == {"seen", "held_out"}
+        assert all("slot_%d" % (SETTINGS[setting].objects - 1) in
+                   o["transitions"]["cell_accuracy"]["k_step"]["10"]
+                   for o in seed["gnn"]["planning"].values())
         assert seed["gnn"]["seen"]["samples"] > 0 and seed["gnn"]["held_out"]["samples"] > 0
         assert 0 < record["coverage"]["%s/seed_1/gnn" % setting]["share"] <= 1
         assert "gnn_minus_nn" in metrics["over_seeds"][setting]
-    assert "| held_out_success_rate |" in (quick_novel / "summary.md").read_text()
+    summary = (quick_novel / "summary.md").read_text()
+    assert "| held_out_success_rate |" in summary and "| held_out_accuracy_k10_agent |" in summary

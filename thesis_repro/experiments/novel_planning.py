@@ -2,7 +2,8 @@
 learned latent world of each planned placement, and a model-free DQN of the real room
 (Sec 1.2's contrast).
 
-  PlanJob      a unit: one model's DQNs, one per planned placement (latent_planning)
+  PlanJob      a unit: one model's DQNs, one per planned placement (latent_planning),
+               and the model's transitions and rewards in each (`placement_transitions`)
   BaselineJob  a unit: one model-free DQN (Fig 5.4) over the training placements, its
                object cells as input, then run on every planned placement unchanged
 """
@@ -13,7 +14,8 @@ from thesis_repro import seeding
 from thesis_repro.agents import DQNAgent, train
 from thesis_repro.envs.novel_rooms import SETTINGS
 from thesis_repro.experiments.novel_training import (
-    OfModel, checkpoint_dir, new_model, planned_placements, split_of, unit_name)
+    OfModel, checkpoint_dir, new_model, placement_transitions, planned_placements, split_of,
+    unit_name)
 from thesis_repro.experiments.latent_planning import plan_in_room
 from thesis_repro.planning import CellsWorld, value_iteration
 from thesis_repro.planning.evaluation import every_start, score
@@ -55,8 +57,11 @@ class PlanJob(OfModel):
                     (self.setting, self.kind, placement.name), "%s %s" % (
                         self.unit, placement.name), self.log,
                     os.path.join(self.out_dir, "tensorboard", self.unit, placement.name))
-                out[placement.name] = dict(outcome(result.scores),
-                                           split=split_of(setting, placement))
+                out[placement.name] = dict(
+                    outcome(result.scores), split=split_of(setting, placement),
+                    transitions=placement_transitions(model, placement.room(), seeding.rng(
+                        self.seed, "action sequences", self.setting, self.kind,
+                        placement.name)))
         finally:
             model.close()
         return out

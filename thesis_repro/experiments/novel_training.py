@@ -8,7 +8,8 @@ the benchmark that times a unit and measures the buffers' coverage.
   ModelJob          a unit: one model (GNN or NN, 5.2.3's architecture, K slots) of one
                     setting and seed
   coverage(buffer)  how many (placement, agent cell) pairs a buffer holds
-  placement_accuracy, slot_object_r2   the scores, as the README's questions read them
+  placement_accuracy, slot_object_r2, placement_transitions
+                    the scores, as the README's questions read them
 """
 import dataclasses
 import itertools
@@ -22,7 +23,8 @@ from thesis_repro.envs.experience import gather
 from thesis_repro.envs.minigrid import TILE
 from thesis_repro.envs.novel_rooms import SETTINGS, held_out_placements
 from thesis_repro.experiments import latent_planning
-from thesis_repro.models.cell_accuracy import accuracy
+from thesis_repro.models.cell_accuracy import accuracy, rollout_accuracies
+from thesis_repro.models.evaluation import reward_scores
 from thesis_repro.models.latent import TERMS, LatentWorldModel
 from thesis_repro.models.ranking import ranking_metrics
 from thesis_repro.models.representation import affine_r2
@@ -143,6 +145,29 @@ def placement_accuracy(model, room):
     predicted = model.next_latents(codes[[index[c] for c, _ in pairs]],
                                    np.array([a for _, a in pairs]))
     return accuracy(predicted, codes, [index[room.move(c, a)] for c, a in pairs])
+
+
+def placement_transitions(model, room, rng):
+    """One placement's transitions and rewards, every prediction read against the
+    encodings of the agent on each of its free cells (goal included):
+    - `cell_accuracy`: at 1, 5 and 10 steps (`cell_accuracy.rollout_accuracies`, the
+      sequences from `rng`), over every slot and over each slot alone (`slot_<k>`; which
+      object a slot carries is the model's `decoupling`);
+    - `reward`: Eq 5.2 against the prediction over every (non-goal cell, action) pair:
+      the MSE, and `target_exact_rate`, the share of moves onto the goal predicted as
+      terminal (`R on target`)."""
+    cells = room.free_cells()
+    codes = model.encode(np.stack([room.observation_at(c) for c in cells]))
+    readings = dict({"all_slots": None}, **{"slot_%d" % k: k for k in range(codes.shape[1])})
+    index = {c: i for i, c in enumerate(cells)}
+    pairs = [(c, a) for c in cells if c != room.target for a in range(room.action_space.n)]
+    _, predicted = model.predict(codes[[index[c] for c, _ in pairs]],
+                                 np.array([a for _, a in pairs]))
+    truth = np.array([room.reward(room.move(c, a)) for c, a in pairs])
+    return {"cell_accuracy": rollout_accuracies(
+                model.next_latents, codes, cells, room.move, room.target,
+                room.action_space.n, rng, readings),
+            "reward": reward_scores(truth, predicted, room.terminal_threshold)}
 
 
 def slot_object_r2(latents, buffer, objects):

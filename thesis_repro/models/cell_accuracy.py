@@ -10,12 +10,13 @@ the cell whose encoding `E(observation_at(cell))` is nearest (the reading of
 - k steps: the transition model rolled out `k` times along random action sequences whose
   true path does not enter the goal before step k;
 - each over every slot, and over the agent's slot alone (a second slot that carries noise
-  is then not held against the model).
+  is then not held against the model), or over each slot alone (`rollout_accuracies`).
 """
 import numpy as np
 
 SEQUENCES_PER_CELL = 10  # random action sequences per non-goal start cell, for each k
 MAX_DRAWS = 1000  # draws per sequence before giving up on one that avoids the goal
+STEPS = (1, 5, 10)  # the rollout lengths scored: C-SWM's (Kipf et al., Table 1)
 
 
 def nearest(latents, codes):
@@ -62,8 +63,9 @@ def action_sequences(starts, k, move, goal, num_actions, rng, per_cell=SEQUENCES
 
 
 def cell_accuracies(next_latents, codes, cells, move, goal, num_actions, agent_slot, rng,
-                    ks=(1, 5, 10)):
-    """One-step and k-step accuracy of a latent transition model.
+                    ks=STEPS):
+    """One-step and k-step accuracy of a latent transition model, over every slot and over
+    the agent's slot alone.
 
     Args:
       next_latents: `f(latents [N, K, D], actions [N]) -> [N, K, D]`, the model's
@@ -74,14 +76,24 @@ def cell_accuracies(next_latents, codes, cells, move, goal, num_actions, agent_s
       agent_slot: the slot that carries the agent (`slot_scores`'s `agent_slot`).
       rng: a `numpy.random.RandomState` for the action sequences.
     """
+    return rollout_accuracies(next_latents, codes, cells, move, goal, num_actions, rng,
+                              {"all_slots": None, "agent_slot": agent_slot}, ks)
+
+
+def rollout_accuracies(next_latents, codes, cells, move, goal, num_actions, rng, readings,
+                       ks=STEPS):
+    """As `cell_accuracies`, each prediction read as `readings` say: name -> the slot it is
+    compared on (None: every slot). One step over every (non-goal cell, action) pair,
+    then `k` steps along `SEQUENCES_PER_CELL` random sequences from each non-goal cell."""
+    def read(predicted, truth):
+        return {name: accuracy(predicted, codes, truth, slot) for name, slot in readings.items()}
     index_of = {tuple(c): i for i, c in enumerate(cells)}
     starts = [tuple(c) for c in cells if tuple(c) != tuple(goal)]
     pairs = [(c, a) for c in starts for a in range(num_actions)]
     predicted = next_latents(codes[[index_of[c] for c, _ in pairs]],
                              np.array([a for _, a in pairs]))
     truth = [index_of[move(c, a)] for c, a in pairs]
-    out = {"one_step": dict(pairs=len(pairs), all_slots=accuracy(predicted, codes, truth),
-                            agent_slot=accuracy(predicted, codes, truth, agent_slot)),
+    out = {"one_step": dict(pairs=len(pairs), **read(predicted, truth)),
            "k_step": {}, "sequences_per_cell": SEQUENCES_PER_CELL}
     for k in ks:
         first, actions, paths = action_sequences(starts, k, move, tuple(goal), num_actions,
@@ -90,7 +102,5 @@ def cell_accuracies(next_latents, codes, cells, move, goal, num_actions, agent_s
         for step in range(k):
             latents = next_latents(latents, actions[:, step])
         truth = [index_of[tuple(p[-1])] for p in paths]
-        out["k_step"][str(k)] = dict(
-            sequences=len(first), all_slots=accuracy(latents, codes, truth),
-            agent_slot=accuracy(latents, codes, truth, agent_slot))
+        out["k_step"][str(k)] = dict(sequences=len(first), **read(latents, truth))
     return out

@@ -12,11 +12,14 @@ import numpy as np
 from thesis_repro import plots, statistics
 from thesis_repro.experiments.common.json_files import read_json
 from thesis_repro.experiments.novel_planning import MODEL_FREE
+from thesis_repro.experiments.novel_training import OBJECTS
 from thesis_repro.models import KINDS
+from thesis_repro.models.cell_accuracy import STEPS
 
 AGENTS = KINDS + (MODEL_FREE,)  # who plans or acts on each placement
 SPLITS = ("seen", "held_out")
 OUTCOMES = ("success_rate", "optimal_path_rate", "value_mae")
+READINGS = ("all_slots",) + OBJECTS  # a prediction read on every slot, or on one object's
 
 
 def metrics_of(models, agents):
@@ -54,6 +57,41 @@ MODEL_READERS = {  # number over seeds -> how to read it from one model's metric
 }
 
 
+def _read_transitions(transitions, slot_of, k, reading):
+    """One placement's cell accuracy after `k` steps (1: every (cell, action) pair), on
+    every slot or on the slot that carries `reading`'s object (None if none does)."""
+    if reading != "all_slots" and reading not in slot_of:
+        return None
+    entry = transitions["cell_accuracy"]
+    entry = entry["one_step"] if k == 1 else entry["k_step"][str(k)]
+    return entry["all_slots" if reading == "all_slots" else "slot_%d" % slot_of[reading]]
+
+
+TRANSITION_NUMBERS = dict(  # number -> how to read it from one placement's transitions
+    {"accuracy_k%d_%s" % (k, reading): (lambda t, slots, k=k, reading=reading:
+                                         _read_transitions(t, slots, k, reading))
+     for k in STEPS for reading in READINGS},
+    reward_mse=lambda t, slots: t["reward"]["mse"],
+    reward_on_target=lambda t, slots: t["reward"]["target_exact_rate"])
+
+
+def transition_readers(kind):
+    """Number over seeds -> how to read it from one seed's metrics, for a model `kind`:
+    each transition number's mean over the planned placements of each split."""
+    def reader(split, read):
+        def of_seed(seed):
+            if kind not in seed:
+                return None
+            model = seed[kind]
+            values = [read(p["transitions"], model["decoupling"]["slot_of"])
+                      for p in model["planning"].values() if p["split"] == split]
+            values = [v for v in values if v is not None]
+            return float(np.mean(values)) if values else None
+        return of_seed
+    return {"%s_%s" % (split, number): reader(split, read)
+            for split in SPLITS for number, read in TRANSITION_NUMBERS.items()}
+
+
 def plan_readers(agent):
     """Number over seeds -> how to read it from one seed's metrics, for `agent`: each
     outcome's mean over the placements of each split."""
@@ -89,11 +127,15 @@ def over_seeds(metrics, config):
         entry = {"models": {k: statistics.over_seeds([s[k] for s in seeds if k in s],
                                                      MODEL_READERS, samples, boot)
                             for k in KINDS if any(k in s for s in seeds)},
+                 "transitions": {k: statistics.over_seeds(seeds, transition_readers(k),
+                                                          samples, boot) for k in KINDS},
                  "planning": {a: statistics.over_seeds(seeds, plan_readers(a), samples, boot)
                               for a in AGENTS}}
         entry["gnn_minus_nn"] = {
             "models": statistics.over_seeds(seeds, paired(
                 of_agent(MODEL_READERS, "gnn"), of_agent(MODEL_READERS, "nn")), samples, boot),
+            "transitions": statistics.over_seeds(seeds, paired(
+                transition_readers("gnn"), transition_readers("nn")), samples, boot),
             "planning": statistics.over_seeds(seeds, paired(
                 plan_readers("gnn"), plan_readers("nn")), samples, boot)}
         entry["gnn_minus_model_free"] = statistics.over_seeds(seeds, paired(
@@ -108,6 +150,29 @@ def _cell(entry):
     return "%.3g [%.3g, %.3g]" % (entry["mean"], entry["ci95"][0], entry["ci95"][1])
 
 
+def _models_table(entry, part, names):
+    """The rows of one part of the models' numbers: GNN, NN and GNN - NN."""
+    rows = [[name] + [_cell(entry[part].get(k, {}).get(name)) for k in KINDS]
+            + [_cell(entry["gnn_minus_nn"][part].get(name))] for name in names]
+    return plots.markdown_table(["number"] + list(KINDS) + ["gnn - nn"], rows) + [""]
+
+
+def _planning_table(entry):
+    rows = [[name] + [_cell(entry["planning"][a].get(name)) for a in AGENTS]
+            + [_cell(entry["gnn_minus_nn"]["planning"].get(name)),
+               _cell(entry["gnn_minus_model_free"].get(name))] for name in plan_readers("gnn")]
+    return plots.markdown_table(["number"] + list(AGENTS) + ["gnn - nn", "gnn - model_free"],
+                                rows) + [""]
+
+
+TRANSITIONS_NOTE = (
+    "Cell accuracy after k steps (k = 1: every (cell, action) pair), each prediction read as "
+    "the nearest encoding of the agent on one of the placement's cells, on every slot or on "
+    "the slot that carries an object; the reward over every (cell, action) pair "
+    "(`reward_on_target`: the moves onto the goal predicted terminal). Each a mean over the "
+    "split's planned placements.")
+
+
 def tables(metrics):
     """summary.md's lines: per setting, the models' numbers (question 1, 2) and the
     agents' (question 3), each mean [95% interval] over seeds, and the paired differences."""
@@ -118,18 +183,11 @@ def tables(metrics):
              ""]
     for setting, entry in sorted(metrics["over_seeds"].items()):
         lines += ["## %s" % setting, "", "### The models (questions 1 and 2)", ""]
-        rows = [[name] + [_cell(entry["models"].get(k, {}).get(name)) for k in KINDS]
-                + [_cell(entry["gnn_minus_nn"]["models"].get(name))]
-                for name in MODEL_READERS]
-        lines += plots.markdown_table(["number"] + list(KINDS) + ["gnn - nn"], rows) + [""]
-        lines += ["### Planning on the placements (question 3)", ""]
-        names = list(plan_readers("gnn"))
-        rows = [[name] + [_cell(entry["planning"][a].get(name)) for a in AGENTS]
-                + [_cell(entry["gnn_minus_nn"]["planning"].get(name)),
-                   _cell(entry["gnn_minus_model_free"].get(name))] for name in names]
-        lines += plots.markdown_table(["number"] + list(AGENTS) + ["gnn - nn",
-                                                                   "gnn - model_free"],
-                                      rows) + [""]
+        lines += _models_table(entry, "models", MODEL_READERS)
+        lines += ["### The models on the planned placements (question 1)", "",
+                  TRANSITIONS_NOTE, ""]
+        lines += _models_table(entry, "transitions", transition_readers("gnn"))
+        lines += ["### Planning on the placements (question 3)", ""] + _planning_table(entry)
     return lines
 
 
