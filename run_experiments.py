@@ -24,7 +24,7 @@ import time
 from thesis_repro import portable_numerics  # no TF: it must be chosen before TF loads
 from thesis_repro.configs import EPISODE_END, EPISODE_ENDS  # plain dataclasses: no TF, no gym
 from thesis_repro.experiments import (  # the registry's records: no TF either
-    EXPERIMENTS, IMPLEMENTED, PLANS_IN_LEARNED_WORLDS, SWEPT)
+    EXPERIMENTS, IMPLEMENTED, PLANS_IN_LEARNED_WORLDS, RECORDS, SWEPT, WITH_VARIANTS)
 
 REPOSITORY = os.path.dirname(os.path.abspath(__file__))  # the default folders live here
 DEFAULT_OUT = "results"
@@ -94,6 +94,12 @@ def parse_args(argv):
                              "reward (the predicted reward), state (the imagined state "
                              "reaches the target) or true (the true grid, stepped alongside, "
                              "does); default %s" % EPISODE_END)
+    parser.add_argument("--variants", default=None,
+                        help="comma-separated loss variants to train, for %s (%s); default "
+                             "every one: e.g. --variants cswm trains, or sweeps, C-SWM's "
+                             "loss alone" % (", ".join(WITH_VARIANTS), "; ".join(
+                                 "%s: %s" % (i, ", ".join(RECORDS[i].variants))
+                                 for i in WITH_VARIANTS)))
     parser.add_argument("--plot-only", action="store_true",
                         help="redraw the figures from stored results without training")
     parser.add_argument("--sweep-member", action="store_true", help=argparse.SUPPRESS)
@@ -109,6 +115,13 @@ def parse_args(argv):
             parser.error("--%s must name a folder, got an empty string" % option)
     if args.only is not None and args.plot_only:
         parser.error("--only and --plot-only cannot be combined: a partial run has no figures")
+    if args.variants is not None:
+        args.variants = tuple(v.strip() for v in args.variants.split(",") if v.strip())
+        accepted = sorted({v for i in WITH_VARIANTS for v in RECORDS[i].variants})
+        unknown = [v for v in args.variants if v not in accepted]
+        if unknown or not args.variants:
+            parser.error("--variants: unknown variant %s; accepted: %s" % (
+                ", ".join(map(repr, unknown)) or "(none given)", ", ".join(accepted)))
     if args.seeds is not None:
         from thesis_repro.experiments.seeds import parse_seeds
         clashing = [o for o in ("seed", "only", "inputs") if getattr(args, o) is not None]
@@ -186,10 +199,14 @@ def input_folders(args, module, made_now, targets, seed):
 
 def run_config(module, args):
     """The experiment's `Config` at thesis settings, or its quick sizes, with the
-    `--episode-end` reading if it plans in learned worlds."""
+    `--episode-end` reading if it plans in learned worlds, and the `--variants` (in the
+    record's order) if it trains several."""
     config = module.quick_config() if args.quick else module.Config()
     if args.episode_end is not None and module.EXPERIMENT_ID in PLANS_IN_LEARNED_WORLDS:
         config = module.with_episode_end(config, args.episode_end)
+    if args.variants is not None and module.EXPERIMENT_ID in WITH_VARIANTS:
+        config = dataclasses.replace(config, variants=tuple(
+            v for v in RECORDS[module.EXPERIMENT_ID].variants if v in args.variants))
     return config
 
 
@@ -204,6 +221,17 @@ def check_episode_end(args, modules):
         "prefix or all that holds one); %s has none" % (", ".join(PLANS_IN_LEARNED_WORLDS),
                                                         ", ".join(m.EXPERIMENT_ID
                                                                   for m in modules)))
+
+
+def check_variants(args, modules):
+    """Refuse `--variants` when none of the chosen experiments trains variants."""
+    from thesis_repro.experiments import common
+    if args.variants is None or any(m.EXPERIMENT_ID in WITH_VARIANTS for m in modules):
+        return
+    raise common.UsageError("--variants applies to the experiments that train loss variants "
+                            "(%s, or a prefix or all that holds one); %s has none" % (
+                                ", ".join(WITH_VARIANTS),
+                                ", ".join(m.EXPERIMENT_ID for m in modules)))
 
 
 def chosen_ids(args):
@@ -231,6 +259,7 @@ def plan(args, ids, skip_finished=False):
     Progress()("loading the code of %s (TensorFlow, graph_nets, gym)" % ", ".join(ids))
     modules = {i: load(i) for i in ids}
     check_episode_end(args, modules.values())
+    check_variants(args, modules.values())
     run_configs = {i: run_config(modules[i], args) for i in ids}
     seed = configs.THESIS_SEED if args.seed is None else args.seed
     only = chosen_units(args, ids, modules[ids[0]], run_configs[ids[0]], seed)

@@ -145,3 +145,31 @@ def test_duplicate_targets_are_found_from_positions_and_can_be_counted_as_hits()
     assert record["missed_sharing_their_state"] == 1  # episode 0's miss; not episode 3's
     assert ranking.shared(states).tolist() == [True, False, True, False, False]
     assert record["hits_at_1"] == 0.6 and record["hits_at_1_duplicates_as_hits"] == 0.8
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["--experiment", "E", "--variants", "cswm,hinge"],
+     "--variants: unknown variant 'hinge'; accepted: cswm, thesis"),
+    (["--experiment", "E", "--variants", ","], "--variants: unknown variant (none given)"),
+    (["--experiment", "5.2.1", "--variants", "cswm"],
+     "--variants applies to the experiments that train loss variants (E, or a prefix or all "
+     "that holds one); 5.2.1 has none"),
+])
+def test_bad_variants_get_one_line_and_write_nothing(capsys, tmp_path, argv, message):
+    from conftest import refused
+    assert message in refused(capsys, argv + ["--quick", "--out", str(tmp_path)])
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("given, trained", [("thesis,cswm", ("cswm", "thesis")),
+                                            ("cswm", ("cswm",)), (None, ("cswm", "thesis"))])
+def test_variants_choose_what_e_trains_in_the_record_s_order(tmp_path, given, trained):
+    """The figures of E.3 and E.4 draw the first variant: C-SWM's loss stays first."""
+    import run_experiments
+    from thesis_repro.experiments import load
+    argv = ["--experiment", "all", "--quick", "--out", str(tmp_path)]
+    args = run_experiments.parse_args(argv + (["--variants", given] if given else []))[1]
+    assert run_experiments.run_config(load("E"), args).variants == trained
+    assert run_experiments.run_config(load("E"), args).latent == \
+        shapes_training.quick_config().latent
+    assert not hasattr(run_experiments.run_config(load("5.2.3"), args), "variants")

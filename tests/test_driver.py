@@ -665,7 +665,8 @@ def test_sigterm_ends_in_one_line_and_a_kill_leaves_a_folder_the_next_run_remove
 
 
 def test_help_lists_every_experiment_and_those_that_take_episode_end(capsys):
-    from thesis_repro.experiments import PLANS_IN_LEARNED_WORLDS
+    from thesis_repro.experiments import PLANS_IN_LEARNED_WORLDS, WITH_VARIANTS
+    assert WITH_VARIANTS == ("E",)
     assert set(PLANS_IN_LEARNED_WORLDS) == {i for i in IMPLEMENTED
                                             if hasattr(load(i), "with_episode_end")}
     with pytest.raises(SystemExit):
@@ -675,6 +676,8 @@ def test_help_lists_every_experiment_and_those_that_take_episode_end(capsys):
     assert "plan in one (%s)" % ", ".join(PLANS_IN_LEARNED_WORLDS) in text
     assert "e.g. 1-5 or 1,3,5, for %s:" % ", ".join(SWEPT) in text
     assert all("%s: %s" % (r.id, r.unit) in text for r in RECORDS.values() if r.unit)
+    assert "loss variants to train, for %s (%s)" % (", ".join(WITH_VARIANTS), "; ".join(
+        "%s: %s" % (i, ", ".join(RECORDS[i].variants)) for i in WITH_VARIANTS)) in text
 
 
 def _imported_modules(path):

@@ -54,6 +54,7 @@ THESIS_SEED = 1  # Sec 6.2: seed(1) for Python, NumPy and TensorFlow
 # How an imagined episode ends in a learned world (Sec 5.2.2, 5.2.4 do not say; the
 # readings are defined in planning.worlds, the choice argued in DEVIATIONS.md).
 EPISODE_ENDS = ("reward", "state", "true")
+LOSS_VARIANTS = ("cswm", "thesis")  # App E's contrastive loss as C-SWM codes it / as printed
 EPISODE_END = "state"  # the default reading (DEVIATIONS.md, "How an imagined episode ends")
 EPISODE_END_MEANINGS = {"reward": "the predicted reward passes the terminal threshold",
                         "state": "the imagined state reaches the target",

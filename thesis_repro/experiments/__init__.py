@@ -28,6 +28,8 @@ import dataclasses
 import importlib
 from typing import Tuple
 
+from thesis_repro import configs  # plain dataclasses: no TF, no gym
+
 
 @dataclasses.dataclass(frozen=True)
 class Experiment:
@@ -39,6 +41,7 @@ class Experiment:
     swept: bool = False  # --seeds runs it once a seed (`over_seeds`); else it runs its
     # seeds itself or has one
     unit: str = ""  # what one of its units is, for --only's help
+    variants: Tuple[str, ...] = ()  # the loss variants it trains, --variants chooses among
 
 
 _EXP = "thesis_repro.experiments."
@@ -53,7 +56,7 @@ EXPERIMENTS = (
     Experiment("5.2.4", _EXP + "exp_5_2_4.experiment", requires=("5.2.3",),
                plans_in_learned_worlds=True, unit="a DQN, e.g. seed_1/gnn"),
     Experiment("E", _EXP + "exp_appendix_e.experiment", swept=True,
-               unit="a loss variant, cswm or thesis"),
+               unit="a loss variant, cswm or thesis", variants=configs.LOSS_VARIANTS),
     Experiment("output_init", _EXP + "exp_output_init.experiment",
                plans_in_learned_worlds=True, swept=True,  # beyond the thesis
                unit="a setting, e.g. random_3x3_2_rooms"),
@@ -74,6 +77,7 @@ REGISTRY = {e.id: e.module for e in EXPERIMENTS}  # id -> the module that runs i
 IMPLEMENTED = tuple(RECORDS)
 PLANS_IN_LEARNED_WORLDS = tuple(e.id for e in EXPERIMENTS if e.plans_in_learned_worlds)
 SWEPT = tuple(e.id for e in EXPERIMENTS if e.swept)
+WITH_VARIANTS = tuple(e.id for e in EXPERIMENTS if e.variants)
 
 
 def load(experiment_id):

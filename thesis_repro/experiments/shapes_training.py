@@ -36,7 +36,7 @@ class Config:
     train_episodes: int = 500  # App E: "500 episodes" (C-SWM's own data: 1000)
     train_steps: int = 100  # App E: "containing 100 steps" (C-SWM's ShapesTrain-v0)
     # Beyond the thesis:
-    variants: Tuple[str, ...] = ("cswm", "thesis")  # Eq 4.6 as C-SWM codes it / as printed
+    variants: Tuple[str, ...] = configs.LOSS_VARIANTS  # Eq 4.6 as C-SWM codes it / printed
     eval_episodes: int = 10000  # C-SWM's evaluation set (ShapesEval-v0, 10,000 episodes)
     eval_steps: int = 10  # C-SWM's ShapesEval-v0 episode length
     ranking_steps: Tuple[int, ...] = (1, 5, 10)  # the C-SWM paper's Table 1
