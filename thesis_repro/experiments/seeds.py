@@ -103,7 +103,7 @@ def summary(module, root, seeds, quick, config):
         "bootstrap": {"samples": BOOTSTRAP_SAMPLES, "seed": BOOTSTRAP_SEED},
         "over_seeds": module.over_seeds([metrics[s] for s in done], BOOTSTRAP_SAMPLES,
                                         BOOTSTRAP_SEED) if done else None,
-        "per_seed": {str(s): _values(module.over_seeds([metrics[s]], 1, BOOTSTRAP_SEED))
+        "per_seed": {str(s): tree_values(module.over_seeds([metrics[s]], 1, BOOTSTRAP_SEED))
                      for s in done},
     }
 
@@ -147,13 +147,13 @@ def _number(value):
     return "-" if value is None else "%.3g" % value
 
 
-def _values(tree):
-    """An `over_seeds` tree of one seed with each entry replaced by its value (None where
+def tree_values(tree):
+    """An `over_seeds` tree of one seed (`statistics.over_seeds` of that seed alone) with each entry replaced by its value (None where
     that seed has none)."""
     if "seeds" in tree:
         return {name: None if entry is None else entry["mean"]
                 for name, entry in tree.items() if name != "seeds"}
-    return {key: _values(sub) for key, sub in tree.items()}
+    return {key: tree_values(sub) for key, sub in tree.items()}
 
 
 def _entries(tree, path=()):

@@ -18,7 +18,8 @@ Output under `out_dir`:
   checkpoints/        the models' best epochs (not committed)
   tensorboard/        the curves and the DQNs' episodes
   metrics.json        per setting, seed and model: its scores and its DQNs' per placement,
-                      the model-free DQN's; `over_seeds` (summary.py)
+                      the model-free DQN's; `over_seeds` and each seed's own value of
+                      those numbers, `per_seed` (summary.py)
   summary.md          the README's questions as tables, over seeds
   run.json            config, seeds, package versions, git revision, coverage, timings
 """
@@ -72,7 +73,8 @@ def run(context):
         BaselineJob(setting=setting, seed=s, config=config, log=context.log)
         for setting in config.settings for s in seeds(config, context.seed)])
     metrics = summary.metrics_of(models, agents)
-    metrics["over_seeds"] = summary.over_seeds(metrics, config)
+    metrics.update(over_seeds=summary.over_seeds(metrics, config),
+                   per_seed=summary.per_seed(metrics, config))
     write_json(os.path.join(context.out_dir, "curves.json"),
                {job.unit: models[job]["curves"] for job in models.jobs})
     units.finish(context, metrics, plot, seeds=seeds(config, context.seed),

@@ -10,6 +10,7 @@ import os
 import numpy as np
 
 from thesis_repro import plots, statistics
+from thesis_repro.experiments import seeds as seeds_module
 from thesis_repro.experiments.common.json_files import read_json
 from thesis_repro.experiments.novel_planning import MODEL_FREE
 from thesis_repro.experiments.novel_training import OBJECTS
@@ -117,31 +118,47 @@ def _difference(a, b):
     return None if a is None or b is None else a - b
 
 
+def _in_order(per_seed):
+    return [per_seed[s] for s in sorted(per_seed, key=lambda s: int(s.split("_")[1]))]
+
+
+def setting_summary(seeds, samples, boot):
+    """One setting: each kind's model numbers and each agent's planning numbers over
+    `seeds` (one setting's metrics per seed), and the paired differences GNN - NN (models,
+    planning) and GNN - model-free."""
+    entry = {"models": {k: statistics.over_seeds([s[k] for s in seeds if k in s],
+                                                 MODEL_READERS, samples, boot)
+                        for k in KINDS if any(k in s for s in seeds)},
+             "transitions": {k: statistics.over_seeds(seeds, transition_readers(k),
+                                                      samples, boot) for k in KINDS},
+             "planning": {a: statistics.over_seeds(seeds, plan_readers(a), samples, boot)
+                          for a in AGENTS}}
+    entry["gnn_minus_nn"] = {
+        "models": statistics.over_seeds(seeds, paired(
+            of_agent(MODEL_READERS, "gnn"), of_agent(MODEL_READERS, "nn")), samples, boot),
+        "transitions": statistics.over_seeds(seeds, paired(
+            transition_readers("gnn"), transition_readers("nn")), samples, boot),
+        "planning": statistics.over_seeds(seeds, paired(
+            plan_readers("gnn"), plan_readers("nn")), samples, boot)}
+    entry["gnn_minus_model_free"] = statistics.over_seeds(seeds, paired(
+        plan_readers("gnn"), plan_readers(MODEL_FREE)), samples, boot)
+    return entry
+
+
 def over_seeds(metrics, config):
-    """Per setting: each kind's model numbers and each agent's planning numbers over seeds,
-    and the paired differences GNN - NN (models, planning) and GNN - model-free."""
-    samples, boot = config.bootstrap_samples, config.bootstrap_seed
-    out = {}
-    for setting, per_seed in metrics.items():
-        seeds = [per_seed[s] for s in sorted(per_seed, key=lambda s: int(s.split("_")[1]))]
-        entry = {"models": {k: statistics.over_seeds([s[k] for s in seeds if k in s],
-                                                     MODEL_READERS, samples, boot)
-                            for k in KINDS if any(k in s for s in seeds)},
-                 "transitions": {k: statistics.over_seeds(seeds, transition_readers(k),
-                                                          samples, boot) for k in KINDS},
-                 "planning": {a: statistics.over_seeds(seeds, plan_readers(a), samples, boot)
-                              for a in AGENTS}}
-        entry["gnn_minus_nn"] = {
-            "models": statistics.over_seeds(seeds, paired(
-                of_agent(MODEL_READERS, "gnn"), of_agent(MODEL_READERS, "nn")), samples, boot),
-            "transitions": statistics.over_seeds(seeds, paired(
-                transition_readers("gnn"), transition_readers("nn")), samples, boot),
-            "planning": statistics.over_seeds(seeds, paired(
-                plan_readers("gnn"), plan_readers("nn")), samples, boot)}
-        entry["gnn_minus_model_free"] = statistics.over_seeds(seeds, paired(
-            plan_readers("gnn"), plan_readers(MODEL_FREE)), samples, boot)
-        out[setting] = entry
-    return out
+    """`{setting: setting_summary}` over the seeds of `metrics` (`metrics_of`)."""
+    return {setting: setting_summary(_in_order(per_seed), config.bootstrap_samples,
+                                     config.bootstrap_seed)
+            for setting, per_seed in metrics.items()}
+
+
+def per_seed(metrics, config):
+    """Each seed's own value of every `over_seeds` number, `{seed: {setting: ...}}`, as a
+    seed sweep's summary holds them (the ledger counts seeds from it)."""
+    seeds = {s for per in metrics.values() for s in per}
+    return {s.split("_")[1]: {setting: seeds_module.tree_values(setting_summary(
+        [per[s]], 1, config.bootstrap_seed)) for setting, per in metrics.items() if s in per}
+        for s in sorted(seeds, key=lambda s: int(s.split("_")[1]))}
 
 
 def _cell(entry):
