@@ -262,3 +262,44 @@ def test_every_decimal_of_a_readme_claims_section_is_a_ledger_number_or_quoted(l
             "results/%s/README.md quotes numbers in its claims section that no claim's "
             "evidence returns at their printed precision (and that it does not list after "
             "%r): %s" % (experiment, QUOTED, unmatched))
+
+
+def _novel(gaps, gnn=(0.97, 0.97)):
+    """A hand-made novel reading: per setting (K = 2, K = 3) the paired interval and mean
+    of GNN - NN and GNN - model-free, `(low, mean, high)`, and the GNN's held-out success."""
+    from thesis_repro.claims import novel
+    numbers = {}
+    for setting, success in zip(novel.SETTINGS, gnn):
+        numbers["%s gnn mean" % setting] = success
+        for versus in ("nn", "model_free"):
+            low, mean, high = gaps[versus][novel.SETTINGS.index(setting)]
+            name = "%s gnn - %s" % (setting, versus)
+            numbers.update({name + " ci low": low, name + " mean": mean, name + " ci high": high})
+    return ledger.Reading(ours="", numbers=numbers)
+
+
+ABOVE, CONTAINS, BELOW = (0.1, 0.2, 0.3), (-0.1, 0.05, 0.2), (-0.3, -0.2, -0.1)
+
+
+@pytest.mark.parametrize("judge, nn, model_free, gnn, verdict", [
+    ("gnn_beneficial", (CONTAINS, ABOVE), (CONTAINS, CONTAINS), (0.97, 0.97), "supported"),
+    ("gnn_beneficial", (ABOVE, CONTAINS), (CONTAINS, CONTAINS), (0.97, 0.97), "partly"),
+    ("gnn_beneficial", (ABOVE, BELOW), (CONTAINS, CONTAINS), (0.97, 0.97), "not supported"),
+    ("no_benefit", (CONTAINS, ABOVE), (CONTAINS, CONTAINS), (0.97, 0.97), "supported"),
+    ("no_benefit", (ABOVE, CONTAINS), (CONTAINS, CONTAINS), (0.97, 0.97), "not supported"),
+    ("no_benefit", (BELOW, CONTAINS), (CONTAINS, CONTAINS), (0.97, 0.97), "partly"),
+    ("no_clear_benefit", (CONTAINS, CONTAINS), (ABOVE, ABOVE), (0.97, 0.97), "supported"),
+    ("no_clear_benefit", (CONTAINS, ABOVE), (ABOVE, ABOVE), (0.97, 0.97), "not supported"),
+    ("no_clear_benefit", (BELOW, CONTAINS), (ABOVE, ABOVE), (0.97, 0.97), "partly"),
+    ("generalises", (CONTAINS, CONTAINS), (ABOVE, ABOVE), (0.97, 0.95), "supported"),
+    ("generalises", (CONTAINS, CONTAINS), (ABOVE, ABOVE), (0.97, 0.94), "partly"),
+    ("generalises", (CONTAINS, CONTAINS), (CONTAINS, CONTAINS), (0.97, 0.97), "partly"),
+    ("generalises", (CONTAINS, CONTAINS), (ABOVE, BELOW), (0.3, 0.97), "not supported"),
+])
+def test_the_novel_rules_read_where_the_paired_interval_lies(judge, nn, model_free, gnn,
+                                                            verdict):
+    """7t (K = 3), 7v (K = 2), 7r (both) on GNN - NN, 7u on the GNN's success and GNN -
+    model-free: each verdict of each rule, on intervals above, around and below 0."""
+    from thesis_repro.claims import novel
+    reading = _novel({"nn": nn, "model_free": model_free}, gnn)
+    assert getattr(novel, judge)(reading) == verdict

@@ -1,9 +1,9 @@
 """Ch 7 (Sec 7.1): the answers to the research questions, read from the same numbers as
 the claims of Ch 6 they rest on, and the main conclusion."""
-from thesis_repro.claims import sec_6_1, sec_6_2, sec_6_3, sec_6_4, sec_6_5
+from thesis_repro.claims import novel, sec_6_1, sec_6_2, sec_6_3, sec_6_4, sec_6_5
 from thesis_repro.claims import sources as src
 from thesis_repro.claims.ledger import (NOT_SUPPORTED, PARTLY, SUPPORTED, Claim, Reading,
-                                        by_seeds, untestable)
+                                        by_seeds)
 from thesis_repro.claims.stored import Count, MissingEvidence, Stat, lookup
 
 TITLE = "Answering the research questions"
@@ -123,20 +123,6 @@ def both_latent_dqns(stored):
     return sec_6_5.optimal_policy(src.KINDS)(stored)
 
 
-def no_latent_benefit(stored):
-    reading = both_latent_dqns(stored)
-    slots = sec_6_4.decoupled("gnn", True)(stored)
-    return Reading(ours="%s; GNN decoupled in %s" % (reading.ours, slots.count.text()),
-                   numbers=dict(reading.numbers, **slots.numbers), count=reading.count)
-
-
-CEILING = ("both latent DQNs walk shortest paths from every start in every seed (the "
-           "ceiling), so no benefit could show")
-ONE_OBJECT = ("Environment 2 has one moving object and a goal that never moves: no task here "
-              "needs a second object's state")
-NO_NOVEL = ("the latent experiments (5.2.3, 5.2.4) train and plan in one fixed room: no novel "
-            "scenario is tested from pixels; on state inputs see 6.2f, 6.3e")
-
 CLAIMS = [
     Claim("7a", "7.1", "RQ1", "Both NN and GNN implementation for the environment model was "
           "sufficient to learn an optimal policy in static maze environments", "5.2.2",
@@ -215,9 +201,11 @@ CLAIMS = [
           "decouples in more seeds than the NN",
           gnn_decouples_nn_not, more_often, src.README_5_2_3),
     Claim("7r", "7.1", "RQ2", "the decoupled state representation does not show clear benefits "
-          "when learning a policy in latent space", "5.2.4",
-          "not testable here: " + CEILING,
-          no_latent_benefit, untestable, src.README_5_2_4),
+          "when learning a policy in latent space", "novel",
+          "supported if in both novel-scenario settings the paired GNN - NN difference of the "
+          "held-out success has a 95% interval that contains 0; not supported if in either "
+          "it lies above 0; partly otherwise",
+          novel.held_out_gap(novel.SETTINGS, "nn"), novel.no_clear_benefit, src.README_NOVEL),
     Claim("7s", "7.1", "RQ2", "For both implementations of the environment model, a DQN agent "
           "was successfully trained that followed the optimal policy", "5.2.4",
           "supported in the seeds where both latent DQNs walk a shortest path from (0, 0) and "
@@ -225,16 +213,24 @@ CLAIMS = [
           both_latent_dqns, by_seeds, src.README_5_2_4),
     Claim("7t", "7.1", "main question", "In a problem with multiple objects of which the state "
           "information is needed to perform a certain task, state representation learning "
-          "using a GNN will be beneficial", "5.2.3, 5.2.4",
-          "not testable here: " + ONE_OBJECT,
-          gnn_decouples_nn_not, untestable, src.README_5_2_4),
+          "using a GNN will be beneficial", "novel",
+          "in the K = 3 setting (moving goal and obstacle): supported if the paired GNN - NN "
+          "difference of the held-out success has a 95% interval above 0, partly if only its "
+          "mean is above 0, not supported otherwise",
+          novel.held_out_gap((novel.MULTIPLE,), "nn"), novel.gnn_beneficial, src.README_NOVEL),
     Claim("7u", "7.1", "main question", "to increase an agent's generalization performance to "
-          "novel environment scenarios", "5.2.3, 5.2.4",
-          "not testable here: " + NO_NOVEL,
-          both_latent_dqns, untestable, src.README_5_2_4),
+          "novel environment scenarios", "novel",
+          "per setting, the GNN-latent DQN generalises where its held-out success is 0.95 or "
+          "more and the paired GNN - model-free difference has a 95% interval above 0, and "
+          "fails where that success is below 0.5 or the interval lies below 0: supported if "
+          "it generalises in both settings, not supported if it fails in both, partly "
+          "otherwise",
+          novel.held_out_gap(novel.SETTINGS, "model_free"), novel.generalises,
+          src.README_NOVEL),
     Claim("7v", "7.1", "main question", "For simple environments, there will be no benefit in "
-          "using a GNN as opposed to a NN to learn a state representation", "5.2.4",
-          "supported in the seeds where the NN-latent DQN plans as well as the GNN's (both "
-          "shortest paths from every start)",
-          both_latent_dqns, by_seeds, src.README_5_2_4),
+          "using a GNN as opposed to a NN to learn a state representation", "novel",
+          "in the K = 2 setting (moving goal): supported if the paired GNN - NN difference of "
+          "the held-out success has a 95% interval that contains 0, not supported if it lies "
+          "above 0 (a benefit), partly if it lies below 0",
+          novel.held_out_gap((novel.SIMPLE,), "nn"), novel.no_benefit, src.README_NOVEL),
 ]

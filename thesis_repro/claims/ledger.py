@@ -59,11 +59,6 @@ def by_seeds(reading):
     return SUPPORTED if count.k == count.n else NOT_SUPPORTED if count.k == 0 else PARTLY
 
 
-def untestable(reading):
-    del reading
-    return NOT_TESTABLE
-
-
 def evaluate(claim, root, shared=None):
     """The claim's `Row` on the results folder `root` (its files read through `shared`, a
     `stored.Files` of `root`, when claims are evaluated together)."""

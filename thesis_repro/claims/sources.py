@@ -19,6 +19,7 @@ REWARD_HISTORIES_5_2_4 = "episode_end/reward/5.2.4/histories.json"
 OUTPUT_INIT_LATENT = "output_init_latent/metrics.json"  # the pixel half, both inits
 REWARD_CAUSE = "reward_cause/metrics.json"  # five seeds inside
 EPOCH_SPEED = "benchmarks/epoch_speed.json"
+NOVEL = "novel/metrics.json"  # five seeds inside, `per_seed` as a sweep's summary
 
 KINDS = ("gnn", "nn")
 LAYOUTS = ("3x3_no_rooms", "3x3_2_rooms", "5x5_no_rooms", "5x5_2_rooms")  # Fig 5.5
@@ -31,6 +32,7 @@ README_5_2_2 = "5.2.2/README.md#the-thesiss-claims-against-these-numbers"
 README_5_2_3 = "5.2.3/README.md#the-thesiss-claims-against-these-numbers"
 README_5_2_4 = "5.2.4/README.md#the-thesiss-claims-against-these-numbers"
 README_REWARD_CAUSE = "reward_cause/README.md#the-thesiss-claims-against-these-numbers"
+README_NOVEL = "novel/README.md#the-verdict-rules-fixed-before-the-thesis-setting-run"
 
 
 # A number of the seed summary of 5.2.1 -> where the seed-1 run's metrics.json holds it.
