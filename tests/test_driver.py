@@ -237,6 +237,26 @@ def test_reward_cause_redraws_its_figure_byte_for_byte_a_panel_per_condition(
         assert (folder / name).read_bytes() == (quick_reward_cause / name).read_bytes(), name
 
 
+def test_novel_redraws_its_figures_byte_for_byte_every_axis_named(quick_novel, copy_results,
+                                                                  monkeypatch):
+    """Fig planning: a panel per setting; Fig models: per setting the accuracy and the
+    decoupling panels."""
+    from thesis_repro.experiments.exp_novel import figures as figures_novel
+    folder = copy_results(quick_novel)
+    for png in folder.glob("*.png"):
+        png.unlink()
+    drawn = _Drawn(monkeypatch)
+    assert run_experiments.main(["--experiment", "novel", "--plot-only", "--out",
+                                 str(folder.parent)]) == 0
+    assert sorted(drawn.figures) == sorted(figures_novel.FIGURES)
+    assert [len(drawn.figures[n]) for n in ("fig_novel_planning", "fig_novel_models")] == [2, 4]
+    for name, artists in drawn.figures.items():
+        assert all(count > 0 for count in artists), (name, artists)
+        assert drawn.unlabelled[name] == [], name
+    for name in [n + ".png" for n in figures_novel.FIGURES] + ["summary.md"]:
+        assert (folder / name).read_bytes() == (quick_novel / name).read_bytes(), name
+
+
 def _from_matplotlib(warning):
     """A warning that matplotlib raised (in its code, or about the figures' code)."""
     return "matplotlib" in warning.filename or "figures" in warning.filename or \

@@ -21,6 +21,7 @@ Output under `out_dir`:
                       the model-free DQN's; `over_seeds` and each seed's own value of
                       those numbers, `per_seed` (summary.py)
   summary.md          the README's questions as tables, over seeds
+  fig_novel_*.png     the same as figures (figures.py)
   run.json            config, seeds, package versions, git revision, coverage, timings
 """
 import os
@@ -29,7 +30,7 @@ from thesis_repro import configs, seeding
 from thesis_repro.experiments import RECORDS
 from thesis_repro.experiments.common import units
 from thesis_repro.experiments.common.json_files import write_json
-from thesis_repro.experiments.exp_novel import summary
+from thesis_repro.experiments.exp_novel import figures, summary
 from thesis_repro.experiments.novel_training import (  # noqa: F401  (Config, quick_config:
     Config, ModelJob, quick_config, unit_name)  # the driver's protocol)
 from thesis_repro.experiments.novel_planning import MODEL_FREE, BaselineJob, PlanJob
@@ -86,5 +87,6 @@ def run(context):
 
 
 def plot(out_dir):
-    """summary.md: the README's questions as tables over seeds."""
+    """summary.md, the README's questions as tables over seeds, and their figures."""
     summary.write_tables(out_dir)
+    figures.draw_all(out_dir)
