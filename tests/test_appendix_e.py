@@ -166,10 +166,11 @@ def test_bad_variants_get_one_line_and_write_nothing(capsys, tmp_path, argv, mes
 def test_variants_choose_what_e_trains_in_the_record_s_order(tmp_path, given, trained):
     """The figures of E.3 and E.4 draw the first variant: C-SWM's loss stays first."""
     import run_experiments
+    from thesis_repro.driver import runs
     from thesis_repro.experiments import load
     argv = ["--experiment", "all", "--quick", "--out", str(tmp_path)]
     args = run_experiments.parse_args(argv + (["--variants", given] if given else []))[1]
-    assert run_experiments.run_config(load("E"), args).variants == trained
-    assert run_experiments.run_config(load("E"), args).latent == \
+    assert runs.run_config(load("E"), args).variants == trained
+    assert runs.run_config(load("E"), args).latent == \
         shapes_training.quick_config().latent
-    assert not hasattr(run_experiments.run_config(load("5.2.3"), args), "variants")
+    assert not hasattr(runs.run_config(load("5.2.3"), args), "variants")

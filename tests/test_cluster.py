@@ -21,6 +21,7 @@ import pytest
 
 import run_experiments
 from conftest import refused
+from thesis_repro.driver import sweeps
 from thesis_repro.experiments.common import cluster
 
 REPOSITORY = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
@@ -230,7 +231,7 @@ def test_a_unit_on_a_node_reads_and_writes_only_its_own_copies(tmp_path, monkeyp
 def test_a_sweep_on_a_cluster_runs_every_seed_as_a_driver_of_its_own_with_the_sweep_s_options():
     _, args = run_experiments.parse_args(["--experiment", "5.2", "--quick", "--seeds", "1-3",
                                           "--out", "r", "--cluster", "auto", "--overwrite"])
-    command = run_experiments.seed_command(args, 2, "r/seeds/seed_2")
+    command = sweeps.seed_command(args, 2, "r/seeds/seed_2")
     assert command[0] == sys.executable and command[1].endswith("run_experiments.py")
     assert command[2:] == ["--experiment", "5.2", "--quick", "--cluster", "auto",
                            "--overwrite", "--seed", "2", "--out", "r/seeds/seed_2",

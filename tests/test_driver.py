@@ -19,6 +19,7 @@ import tensorflow as tf
 
 import run_experiments
 from conftest import refused
+from thesis_repro.driver import runs
 from thesis_repro.experiments import (IMPLEMENTED, RECORDS, REGISTRY, SWEPT, common, load,
                                       maze_training, select)
 from thesis_repro.experiments.exp_5_2_1 import experiment as exp_5_2_1
@@ -419,9 +420,9 @@ def test_the_default_folders_are_the_repository_s_wherever_the_driver_starts(tmp
                                                                              monkeypatch):
     monkeypatch.chdir(str(tmp_path))  # not ./runs/quick or ./results of this folder
     _, args = run_experiments.parse_args(["--experiment", "5.2.1", "--quick"])
-    assert run_experiments.results_root(args) == os.path.join(ROOT, "runs", "quick")
+    assert runs.results_root(args) == os.path.join(ROOT, "runs", "quick")
     _, args = run_experiments.parse_args(["--experiment", "5.2.1"])
-    assert run_experiments.results_root(args) == os.path.join(ROOT, "results")
+    assert runs.results_root(args) == os.path.join(ROOT, "results")
 
 
 @pytest.mark.parametrize("damage, message", [
@@ -510,7 +511,7 @@ def test_5_2_2_refuses_models_of_another_seed_or_mode(capsys, tmp_path, quick_5_
     out = command[command.index("--out") + 1]
     assert not out.startswith(os.path.join(ROOT, "results"))  # never the committed results
     _, suggested = run_experiments.parse_args(command[1:])
-    assert run_experiments.plan(suggested, ["5.2.1"])  # refused nowhere: it runs as printed
+    assert runs.plan(suggested, ["5.2.1"])  # refused nowhere: it runs as printed
 
 
 def test_advice_names_a_fitting_run_made_before_instead_of_a_command(capsys, tmp_path,

@@ -8,6 +8,7 @@ import pytest
 
 import run_experiments
 from conftest import refused
+from thesis_repro.driver import runs
 from thesis_repro import configs
 from thesis_repro.envs import LAYOUTS, Maze
 from thesis_repro.envs.minigrid import GOAL, MiniGridMaze
@@ -145,7 +146,7 @@ def test_a_prefix_passes_the_reading_to_those_of_its_ids_that_plan(tmp_path):
     args = run_experiments.parse_args(["--experiment", "all", "--quick", "--episode-end",
                                        "true", "--out", str(tmp_path)])[1]
     from thesis_repro.experiments import load
-    configs_of = {i: run_experiments.run_config(load(i), args)
+    configs_of = {i: runs.run_config(load(i), args)
                   for i in ("5.2.1", "5.2.2", "5.2.3", "5.2.4", "output_init",
                             "output_init_latent")}
     assert configs_of["5.2.2"].episode_end == configs_of["5.2.4"].episode_end == "true"

@@ -116,8 +116,8 @@ def test_the_reference_is_rewritten_only_by_the_make_target_with_the_tests_comma
     recipe = makefile.split("\nquick-reference:", 1)[1].split("\n\n", 1)[0]
     assert "--experiment all --quick" in recipe and " ".join(SWEEP) in recipe
     assert recipe.count("--out results/quick") == 2
-    import run_experiments
-    assert not run_experiments.QUICK_OUT.startswith("results")  # quick runs: scratch only
+    from thesis_repro.driver import options
+    assert not options.QUICK_OUT.startswith("results")  # quick runs: scratch only
 
 
 def test_the_comparison_fails_on_a_changed_number(quick_5_2_1):
