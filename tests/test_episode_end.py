@@ -42,8 +42,7 @@ def _terminal_flags(world, actions):
 def test_each_reading_on_a_perfect_transition_and_a_constant_reward(reading,
                                                                     ends_at_the_target):
     maze = Maze(**LAYOUTS["3x3_no_rooms"])
-    world = LearnedWorld(maze, PerfectMovesConstantReward(maze), Maze.terminal_threshold,
-                         reading)
+    world = LearnedWorld(maze, PerfectMovesConstantReward(maze), reading)
     flags = _terminal_flags(world, PATH)
     assert flags == [False, False, False, ends_at_the_target]
     world.reset((2, 1))
@@ -71,9 +70,9 @@ def test_state_reads_the_imagined_agent_node_and_true_the_true_grid():
             (stands_still, [False] * 4, [False, False, False, True]),
             (jumps_to_the_target, [True], [False])):
         for reading, flags in (("state", state_flags), ("true", true_flags)):
-            world = LearnedWorld(maze, model, Maze.terminal_threshold, reading)
+            world = LearnedWorld(maze, model, reading)
             assert _terminal_flags(world, PATH[:len(flags)]) == flags, (reading, model.where)
-    world = LearnedWorld(maze, stands_still, Maze.terminal_threshold, "state")
+    world = LearnedWorld(maze, stands_still, "state")
     world.state = maze.state((1, 2)).astype(np.float32)
     world.state[-1] = [1.51, 2.0]  # rounds to (2, 2), the target
     assert world.imagined_cell() == (2, 2) and world.ended(-1.0)
@@ -99,16 +98,14 @@ class SlotEncoder(object):
 
 def test_the_state_rule_of_environment_2_takes_the_nearest_cell_encoding():
     maze = MiniGridMaze()
-    world = LatentWorld(maze, SlotEncoder(maze, step=[[4.0, 1.0], [0.0, 0.0]]),
-                        maze.terminal_threshold, "state")
+    world = LatentWorld(maze, SlotEncoder(maze, step=[[4.0, 1.0], [0.0, 0.0]]), "state")
     world.reset((3, 4))  # E = [[30, 40], [7, 7]]; one step gives [[34, 41], ...]
     assert world.step(RIGHT)[2] is False and world.imagined_cell() == (3, 4)  # 4 < 6
     world.step(RIGHT)  # [[38, 42], ...]: nearer (4, 4) = GOAL than (3, 4)
     assert world.imagined_cell() == GOAL and world.ended(-0.1)
     world.state = np.array([[39.0, 30.0], [7.0, 7.0]], np.float32)  # nearest (4, 3)
     assert world.imagined_cell() == (4, 3) and not world.ended(-0.1)
-    true_world = LatentWorld(maze, SlotEncoder(maze, step=[[0.0, 0.0], [0.0, 0.0]]),
-                             maze.terminal_threshold, "true")
+    true_world = LatentWorld(maze, SlotEncoder(maze, step=[[0.0, 0.0], [0.0, 0.0]]), "true")
     true_world.reset((3, 4))
     assert true_world.step(RIGHT)[2] is True  # the latent never moved; the true grid did
 
@@ -119,7 +116,7 @@ def test_a_reading_outside_the_three_is_refused_by_the_worlds_and_the_configs():
     maze = Maze(**LAYOUTS["3x3_no_rooms"])
     with pytest.raises(ValueError, match="episode end must be one of reward, state, true, "
                                          "got 'target'"):
-        LearnedWorld(maze, PerfectMovesConstantReward(maze), 0.0, "target")
+        LearnedWorld(maze, PerfectMovesConstantReward(maze), "target")
     for module in (exp_5_2_2, exp_5_2_4):
         with pytest.raises(ValueError, match="one of reward, state, true"):
             module.Config(episode_end="done")
@@ -205,3 +202,17 @@ def test_the_readings_table_is_what_the_script_makes_of_the_stored_runs():
     assert gnn["largest_value"] < -9  # no imagined episode ends: values head for -10
     swept = data["readings"]["reward"]["sweep"]["fig_5_5"]["fixed_3x3_2_rooms"]["gnn"]
     assert (swept["optimal_path_seeds"], swept["seeds"]) == (0, 5)  # the old headline
+
+
+def test_the_episode_end_asks_where_the_model_puts_the_agent_only_under_state():
+    from thesis_repro.planning.worlds import EpisodeEnd
+
+    def unasked():
+        raise AssertionError("imagined_cell asked outside the state reading")
+    target = (2, 2)
+    assert EpisodeEnd("reward", 0.5).ended(0.6, unasked, (0, 0), target)
+    assert not EpisodeEnd("reward", 0.5).ended(0.5, unasked, target, target)  # above only
+    assert EpisodeEnd("true", 0.5).ended(-1.0, unasked, target, target)
+    assert not EpisodeEnd("true", 0.5).ended(1.0, unasked, (0, 0), target)
+    assert EpisodeEnd("state", 0.5).ended(-1.0, lambda: (2, 2), (0, 0), target)
+    assert not EpisodeEnd("state", 0.5).ended(1.0, lambda: (2, 1), target, target)

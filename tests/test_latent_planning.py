@@ -53,8 +53,7 @@ def maze():
 
 def test_the_latent_world_ends_an_episode_only_above_the_threshold(maze):
     model = CellEncoder(maze, rewards=[-0.3, 0.5, 0.51, -0.1])
-    world = LatentWorld(maze, model, terminal_threshold=maze.terminal_threshold,
-                        episode_end="reward")
+    world = LatentWorld(maze, model, episode_end="reward")
     state = world.reset()
     np.testing.assert_array_equal(state, [START])  # the encoding of the initial observation
     outcomes = [world.step(1)[1:] for _ in range(4)]
@@ -75,7 +74,7 @@ def test_the_encoded_world_moves_in_minigrid_and_ends_on_the_goal(maze):
 
 def test_replayed_actions_earn_the_true_rewards_until_the_true_episode_ends(maze):
     true_world = EncodedWorld(maze, CellEncoder(maze))
-    latent = LatentWorld(maze, CellEncoder(maze, rewards=[0.0] * 6), 0.5, "reward")
+    latent = LatentWorld(maze, CellEncoder(maze, rewards=[0.0] * 6), "reward")
     replayed = Replayed(latent, true_world)
     replayed.reset((2, 4))
     for action in (1, 1, 0, 0):  # right, right onto the goal, then two moves that earn nothing

@@ -81,12 +81,10 @@ def test_learned_world_refuses_a_model_of_another_size():
                              learning_rates={"transition": 0.0, "reward": 0.0}, seed=0,
                              maze_size=3)
     with pytest.raises(ValueError, match="trained on 3x3 mazes with 4 objects.*5x5 maze"):
-        LearnedWorld(Maze(5, obstacles=[(0, 2), (1, 2)]), model, Maze.terminal_threshold,
-                     "reward")
+        LearnedWorld(Maze(5, obstacles=[(0, 2), (1, 2)]), model, "reward")
     with pytest.raises(ValueError, match="4 objects.*with 2 objects"):
-        LearnedWorld(Maze(3), model, Maze.terminal_threshold, "reward")
-    world = LearnedWorld(Maze(**LAYOUTS["3x3_2_rooms"]), model, Maze.terminal_threshold,
-                         "reward")
+        LearnedWorld(Maze(3), model, "reward")
+    world = LearnedWorld(Maze(**LAYOUTS["3x3_2_rooms"]), model, "reward")
     state, reward, terminal = world.step(1)  # a fresh model predicts no change, reward 0
     np.testing.assert_array_equal(state, Maze(**LAYOUTS["3x3_2_rooms"]).state())
     assert reward == 0.0 and terminal  # 0 is nearer the terminal reward than -1

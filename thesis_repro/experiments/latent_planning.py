@@ -113,7 +113,7 @@ def plan_in_room(room, model, config, seed, streams, label, log, summary_dir):
       label, log, summary_dir: its progress lines and TensorBoard folder.
     """
     dqn = config.dqn
-    latent = LatentWorld(room, model, room.terminal_threshold, config.episode_end)
+    latent = LatentWorld(room, model, config.episode_end)
     real = EncodedWorld(room, model)
     replayed = Replayed(latent, real)  # the true return of every imagined episode
     agent = DQNAgent(state_dim=latent.vector(latent.state).size,

@@ -61,8 +61,7 @@ def world(maze, agent, models, episode_end):
         return TrueWorld(maze)
     parts = [models[kind] for kind in kinds_of(agent)]
     model = parts[0] if len(parts) == 1 else SwappedParts(*parts)
-    return LearnedWorld(maze, model, terminal_threshold=maze.terminal_threshold,
-                        episode_end=episode_end)
+    return LearnedWorld(maze, model, episode_end=episode_end)
 
 
 def train_and_score(maze, v_star, agent_kind, models, config, seed, names, log=None,

@@ -12,6 +12,8 @@ Sec 5.2.2 and 5.2.4 differ only in what they step:
 | `LatentWorld` (5.2.4) | latent slots, from `E(o_0)` on | a learned `LatentWorldModel` |
 | `CellsWorld` (beyond) | the true cells of a room's objects | MiniGrid itself (Eq 5.2) |
 """
+import dataclasses
+
 import numpy as np
 
 from thesis_repro import configs
@@ -68,21 +70,41 @@ class TrueWorld(World):
 EPISODE_ENDS = configs.EPISODE_ENDS
 
 
+@dataclasses.dataclass(frozen=True)
+class EpisodeEnd:
+    """What ends an imagined episode in a learned world: one of `EPISODE_ENDS`, and the
+    environment's `terminal_threshold`, above which a predicted reward is the terminal one
+    (the `reward` reading's)."""
+    reading: str
+    threshold: float
+
+    def __post_init__(self):
+        configs.check_episode_end(self.reading)
+
+    def ended(self, reward, imagined_cell, true_cell, target):
+        """Whether the step just taken ends the episode: its predicted `reward`, where the
+        model puts the agent (`imagined_cell()`, asked only under `state`), and the cell
+        the true grid moved it to."""
+        if self.reading == "reward":
+            return reward > self.threshold
+        if self.reading == "state":
+            return imagined_cell() == tuple(target)
+        return tuple(true_cell) == tuple(target)
+
+
 class ModelStepped(object):
     """What a learned world does on a step, for both halves of the thesis: the model
     predicts `s' = s + T(s, a)` and `r = R(s, a)`, and the state is left continuous.
 
-    A learned model has no `done`; `episode_end` (one of `EPISODE_ENDS`) says what ends
-    an imagined episode, and the DQN's step cap ends the others. The true cell is
-    followed alongside with the same actions (`true_cell`), for the `true` reading. A
-    world mixes this in beside the world whose states and start cells it shares
-    (`LearnedWorld`, `LatentWorld`), which says where an imagined state is
-    (`imagined_cell`).
+    A learned model has no `done`; its `EpisodeEnd` says what ends an imagined episode,
+    and the DQN's step cap ends the others. The true cell is followed alongside with the
+    same actions (`true_cell`), for the `true` reading. A world mixes this in beside the
+    world whose states and start cells it shares (`LearnedWorld`, `LatentWorld`), which
+    says where an imagined state is (`imagined_cell`).
     """
 
-    def _ends_episodes(self, terminal_threshold, episode_end):
-        self.terminal_threshold = terminal_threshold
-        self.episode_end = configs.check_episode_end(episode_end)
+    def _ends_episodes(self, episode_end):
+        self.episode_end = EpisodeEnd(episode_end, self.maze.terminal_threshold)
         self.true_cell = tuple(self.maze.start)
 
     def reset(self, cell=None):
@@ -97,11 +119,8 @@ class ModelStepped(object):
 
     def ended(self, reward):
         """Whether the step just taken, with predicted reward `reward`, ends the episode."""
-        if self.episode_end == "reward":
-            return reward > self.terminal_threshold
-        if self.episode_end == "state":
-            return self.imagined_cell() == tuple(self.maze.target)
-        return self.true_cell == tuple(self.maze.target)
+        return self.episode_end.ended(reward, self.imagined_cell, self.true_cell,
+                                      self.maze.target)
 
 
 class LearnedWorld(ModelStepped, World):
@@ -111,12 +130,11 @@ class LearnedWorld(ModelStepped, World):
       maze: the maze whose layout gives the start states.
       model: an `EnvironmentModel` (restored from a 5.2.1 checkpoint) of mazes of this
         size (`model.maze_size`) and object count.
-      terminal_threshold: the predicted reward above which a step ends the episode under
-        the `reward` reading (the environment's `terminal_threshold`).
-      episode_end: one of `EPISODE_ENDS`.
+      episode_end: one of `EPISODE_ENDS` (the `reward` reading's threshold is the maze's
+        `terminal_threshold`).
     """
 
-    def __init__(self, maze, model, terminal_threshold, episode_end):
+    def __init__(self, maze, model, episode_end):
         if model.maze_size != maze.size or model.n_objects != maze.n_objects:
             raise ValueError(
                 "this model was trained on %sx%s mazes with %d objects and cannot stand in "
@@ -125,7 +143,7 @@ class LearnedWorld(ModelStepped, World):
                            maze.size, maze.n_objects))
         super(LearnedWorld, self).__init__(maze)
         self.model = model
-        self._ends_episodes(terminal_threshold, episode_end)
+        self._ends_episodes(episode_end)
 
     def imagined_cell(self):
         """The cell the predicted agent node rounds to (`maze.nearest_cell`)."""
@@ -175,9 +193,9 @@ class LatentWorld(ModelStepped, EncodedWorld):
     `r = R(z, a)`).
     """
 
-    def __init__(self, maze, model, terminal_threshold, episode_end):
+    def __init__(self, maze, model, episode_end):
         super(LatentWorld, self).__init__(maze, model)
-        self._ends_episodes(terminal_threshold, episode_end)
+        self._ends_episodes(episode_end)
         self._cell_codes = None  # (cells, their encodings), made at the first `state` end
 
     def position(self):
