@@ -163,3 +163,30 @@ def test_one_seed_gives_identical_numbers(quick_5_2_3, tmp_path):
     assert first == second  # everything but the time it took
     assert len(first["history"]["true_returns"]) == latent_planning.quick_config().dqn.episodes
     assert first["maps"]["values"] != first["maps"]["v_star"]
+
+
+def test_the_latent_world_reads_imagined_states_as_cell_accuracy_does(quick_5_2_3):
+    """`LatentWorld.imagined_cell` (float32 norms, as every stored 5.2.4 run rounded) and
+    `cell_accuracy.nearest` (float64 squared distances) pick the same cell for every state
+    a trained model imagines along random walks: 600 steps of each quick model."""
+    from thesis_repro.models.cell_accuracy import nearest
+    models = StoredLatentModels.read(str(quick_5_2_3))
+    rng = np.random.RandomState(0)
+    maze = MiniGridMaze()
+    cells = maze.free_cells()
+    for kind in ("gnn", "nn"):
+        model = models.load(1, kind)
+        try:
+            world = LatentWorld(maze, model, episode_end="state")
+            codes = np.stack([world.state_at(c) for c in cells])
+            picked = []
+            for step in range(600):
+                if step % 30 == 0:
+                    world.reset(cells[rng.randint(len(cells))])
+                world.step(rng.randint(4))
+                picked.append((world.imagined_cell(), cells[nearest(world.state[None],
+                                                                     codes)[0]]))
+        finally:
+            model.close()
+        assert all(a == b for a, b in picked), kind
+        assert len({a for a, _ in picked}) > 1, kind  # the walks reach several cells

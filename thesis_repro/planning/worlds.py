@@ -204,7 +204,12 @@ class LatentWorld(ModelStepped, EncodedWorld):
 
     def imagined_cell(self):
         """The cell whose encoding `E(o)` is nearest (Euclidean, over every slot) to the
-        imagined latent, among the encodings of the room's 25 cells."""
+        imagined latent, among the encodings of the room's 25 cells.
+
+        The reading of `models.cell_accuracy.nearest`, but in float32 norms, as every
+        stored 5.2.4 run rounded: the two pick the same cell on the states trained models
+        imagine (tests/test_latent_planning.py), yet a near tie could part them, so this
+        one stays until a rerun of 5.2.4 may move its numbers."""
         if self._cell_codes is None:  # once: the encoder does not change
             cells = self.maze.free_cells()
             self._cell_codes = (cells, np.stack([self.vector(self.state_at(c)) for c in cells]))
