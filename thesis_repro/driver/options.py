@@ -26,8 +26,22 @@ class Parser(argparse.ArgumentParser):
 
 
 def parse_args(argv, description, repository, script):
+    """`(parser, args)` of the command line `argv`; `args` also holds the argv as given,
+    the `repository` whose folders are the defaults and the driver `script` itself."""
     parser = Parser(prog="run_experiments.py", description=description,
                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    for add in (_what_runs, _how_it_runs, _what_it_reads):
+        add(parser)
+    args = parser.parse_args(argv)
+    args.argv = list(argv)  # as given: a sweep on a cluster runs each seed with it
+    args.repository, args.script = repository, script  # the default folders, the driver
+    for check in (_check_values, _check_variants, _check_seeds):
+        check(parser, args)
+    return parser, args
+
+
+def _what_runs(parser):
+    """Which experiments, seeds and units, and where their results go."""
     parser.add_argument("--experiment", required=True,
                         help="experiment id: %s; a prefix such as 5.2, or all" % ", ".join(
                             IMPLEMENTED))
@@ -54,6 +68,10 @@ def parse_args(argv, description, repository, script):
                              "no figures; default --out is <results>/%s" % ("; ".join(
                                  "%s: %s" % (e.id, e.unit) for e in EXPERIMENTS if e.unit),
                                  ONLY_OUT))
+
+
+def _how_it_runs(parser):
+    """Resuming, replacing, and the processes or cluster that run the units."""
     parser.add_argument("--overwrite", action="store_true",
                         help="replace existing results (only once the new run has finished)")
     parser.add_argument("--no-resume", action="store_true",
@@ -64,6 +82,10 @@ def parse_args(argv, description, repository, script):
                         help="run the units as tasks of the Ray cluster at ADDRESS (auto, "
                              "host:6379 or ray://host:10001) instead of on --workers local "
                              "processes; every node needs this repository and `make env`")
+
+
+def _what_it_reads(parser):
+    """The readings and variants an experiment may choose, and the redraw."""
     parser.add_argument("--episode-end", default=None, choices=EPISODE_ENDS,
                         help="what ends an imagined episode in a learned world, for the "
                              "experiments that plan in one (%s): " % ", ".join(
@@ -81,9 +103,11 @@ def parse_args(argv, description, repository, script):
                         help="redraw the figures from stored results without training")
     parser.add_argument("--sweep-member", action="store_true", help=argparse.SUPPRESS)
     # (one seed of a sweep on a cluster, run by the sweep: its swept ids, the finished kept)
-    args = parser.parse_args(argv)
-    args.argv = list(argv)  # as given: a sweep on a cluster runs each seed with it
-    args.repository, args.script = repository, script  # the default folders, the driver
+
+
+def _check_values(parser, args):
+    """A seed, a worker count or a folder that cannot be, and options that exclude each
+    other, in one line."""
     if args.seed is not None and args.seed < 0:
         parser.error("--seed must be a non-negative integer, got %d" % args.seed)
     if args.workers < 1:
@@ -93,6 +117,10 @@ def parse_args(argv, description, repository, script):
             parser.error("--%s must name a folder, got an empty string" % option)
     if args.only is not None and args.plot_only:
         parser.error("--only and --plot-only cannot be combined: a partial run has no figures")
+
+
+def _check_variants(parser, args):
+    """`--variants` as a tuple of known variants, or one line naming the accepted ones."""
     if args.variants is not None:
         args.variants = tuple(v.strip() for v in args.variants.split(",") if v.strip())
         accepted = sorted({v for i in WITH_VARIANTS for v in RECORDS[i].variants})
@@ -100,6 +128,10 @@ def parse_args(argv, description, repository, script):
         if unknown or not args.variants:
             parser.error("--variants: unknown variant %s; accepted: %s" % (
                 ", ".join(map(repr, unknown)) or "(none given)", ", ".join(accepted)))
+
+
+def _check_seeds(parser, args):
+    """`--seeds` as a tuple of seeds, alone of the options that name one seed's run."""
     if args.seeds is not None:
         from thesis_repro.experiments.seeds import parse_seeds
         clashing = [o for o in ("seed", "only", "inputs") if getattr(args, o) is not None]
@@ -110,4 +142,3 @@ def parse_args(argv, description, repository, script):
             args.seeds = parse_seeds(args.seeds)
         except ValueError as error:
             parser.error(str(error))
-    return parser, args
