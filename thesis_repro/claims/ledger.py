@@ -99,6 +99,17 @@ def cell(text):
     return text.replace("|", "\\|")
 
 
+PREAMBLE = (
+    "Written by `python run_experiments.py --experiment claims` (`thesis_repro/claims/`): "
+    "one row per empirical claim of thesis Sec 6.1-6.5 and Ch 7, and of App E's check "
+    "against the C-SWM authors' code. Each number is read "
+    "from the stored results by the claim's evidence code, and the verdict follows "
+    "from it by the rule in the row. A number over seeds is mean [95% bootstrap "
+    "interval of the mean] as the seed summary stored it, or mean (smallest to largest "
+    "seed); \"k of n\" counts the seeds (or models, curves, mazes) in which the rule "
+    "holds. The last column links the README that discusses the claim.")
+
+
 def markdown(claims, recorded, sections, quick=False):
     """CLAIMS.md from `record`'s data: one table per thesis section, then the verdicts
     counted per section.
@@ -109,37 +120,35 @@ def markdown(claims, recorded, sections, quick=False):
       sections: `[(section id, title)]`, in the order the tables are printed.
       quick: the ledger of `--quick` runs, whose verdicts test the code, not the thesis.
     """
-    verdict = {claim.id: recorded[claim.id]["verdict"] for claim in claims}
-    lines = [
-        "# The thesis's claims against the stored results",
-        "",
-        "Written by `python run_experiments.py --experiment claims` (`thesis_repro/claims/`): "
-        "one row per empirical claim of thesis Sec 6.1-6.5 and Ch 7, and of App E's check "
-        "against the C-SWM authors' code. Each number is read "
-        "from the stored results by the claim's evidence code, and the verdict follows "
-        "from it by the rule in the row. A number over seeds is mean [95% bootstrap "
-        "interval of the mean] as the seed summary stored it, or mean (smallest to largest "
-        "seed); \"k of n\" counts the seeds (or models, curves, mazes) in which the rule "
-        "holds. The last column links the README that discusses the claim.",
-        ""] + (["**Quick sizes** (`--quick`): these verdicts test the code, not the thesis.",
-                ""] if quick else [])
+    lines = ["# The thesis's claims against the stored results", "", PREAMBLE, ""] + (
+        ["**Quick sizes** (`--quick`): these verdicts test the code, not the thesis.", ""]
+        if quick else [])
     for section, title in sections:
-        chosen = [c for c in claims if c.section == section]
         lines += ["## %s %s" % (label(section), title), ""]
-        lines += plots.markdown_table(
-            ["id", "figure", "claim", "experiment", "ours", "rule", "verdict", "discussed in"],
-            [[cell(text) for text in (
-                c.id, c.figure, '"%s"' % c.quote, c.experiment,
-                recorded[c.id]["ours"] or "(%s)" % recorded[c.id]["missing"], c.rule,
-                "**%s**" % verdict[c.id], "[README](../%s)" % c.readme if c.readme else "-")]
-             for c in chosen])
+        lines += _section_table([c for c in claims if c.section == section], recorded)
         lines.append("")
-    lines += ["## Verdicts per section", ""]
+    lines += ["## Verdicts per section", ""] + _verdict_counts(claims, recorded, sections)
+    return "\n".join(lines) + "\n"
+
+
+def _section_table(chosen, recorded):
+    return plots.markdown_table(
+        ["id", "figure", "claim", "experiment", "ours", "rule", "verdict", "discussed in"],
+        [[cell(text) for text in (
+            c.id, c.figure, '"%s"' % c.quote, c.experiment,
+            recorded[c.id]["ours"] or "(%s)" % recorded[c.id]["missing"], c.rule,
+            "**%s**" % recorded[c.id]["verdict"],
+            "[README](../%s)" % c.readme if c.readme else "-")]
+         for c in chosen])
+
+
+def _verdict_counts(claims, recorded, sections):
+    """How many claims of each section (and of all) have each verdict."""
+    verdict = {claim.id: recorded[claim.id]["verdict"] for claim in claims}
     shown = VERDICTS + ((NOT_RUN,) if NOT_RUN in verdict.values() else ())
     counted = [(label(section), [c for c in claims if c.section == section])
                for section, _ in sections] + [("all", claims)]
-    lines += plots.markdown_table(
+    return plots.markdown_table(
         ["section"] + list(shown) + ["claims"],
         [[name] + [str(sum(verdict[c.id] == v for c in chosen)) for v in shown]
          + [str(len(chosen))] for name, chosen in counted])
-    return "\n".join(lines) + "\n"

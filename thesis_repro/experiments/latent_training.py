@@ -105,46 +105,52 @@ def slot_scores(latents, cells, config):
 
 def train_and_analyse(job):
     """Train one model, keep its best epoch, and score its slots against the true cells."""
-    log, config = job.log, job.config
-    env = MiniGridMaze()
+    config, env = job.config, MiniGridMaze()
     train = make_buffer(env, config.train_episodes, job.seed, "train")
     held_out = make_buffer(env, config.held_out_episodes, job.seed, "held-out")
-    log("%s: %d training / %d held-out samples (the thesis: 3325), %d epochs" % (
+    job.log("%s: %d training / %d held-out samples (the thesis: 3325), %d epochs" % (
         job.name, len(train["actions"]), len(held_out["actions"]), config.latent.epochs))
     model = LatentWorldModel(job.kind, image_shape=env.observation_space.shape,
                              num_actions=env.action_space.n, tile=TILE, config=config.latent,
                              seed=seeding.derive_seed(job.seed, "init", job.kind))
-    best_dir = checkpoint_dir(job.out_dir, job.seed, job.kind)
     history = model.fit(train, config.latent.epochs,
-                        seeding.derive_seed(job.seed, "batches", job.kind), best_dir=best_dir,
-                        resume_dir=job.resume_dir, log=log, label=job.name,
+                        seeding.derive_seed(job.seed, "batches", job.kind),
+                        best_dir=checkpoint_dir(job.out_dir, job.seed, job.kind),
+                        resume_dir=job.resume_dir, log=job.log, label=job.name,
                         summary_dir=os.path.join(job.out_dir, "tensorboard", job.name))
+    scores = analysed(job, model, env, train, held_out)
+    model.close()
+    return {
+        "curves": {term: history[term] for term in TERMS},
+        "metrics": dict(
+            scores, best_epoch=history["best_epoch"],
+            final_loss={term: history[term][history["best_epoch"] - 1] for term in TERMS},
+            seconds_per_epoch=float(np.mean(history["seconds"]))),
+        "samples": {"train": len(train["actions"]), "held_out": len(held_out["actions"])},
+    }
+
+
+def analysed(job, model, env, train, held_out):
+    """A trained model's scores: its slots against the true cells (`slot_scores`), C-SWM's
+    ranking and the reward MSE on the held-out samples, the cell accuracy; and the
+    latents of the training samples, stored for the figures (`latents/`)."""
     latents = model.encode(train["next_states"])  # the state each reward was earned in
     example = seeding.rng(job.seed, "example").randint(len(latents))
     masks = model.object_masks(train["next_states"][example:example + 1])[0]
     predicted, rewards = model.predict(model.encode(held_out["states"]), held_out["actions"])
     ranking = ranking_metrics(predicted, model.encode(held_out["next_states"]))
-    slots = slot_scores(latents, train["agent_pos"], config)
+    slots = slot_scores(latents, train["agent_pos"], job.config)
     cells = env.free_cells()
     accuracies = cell_accuracies(
         model.next_latents, model.encode(np.stack([env.observation_at(c) for c in cells])),
         cells, env.move, env.target, env.action_space.n, slots["agent_slot"],
         seeding.rng(job.seed, "action sequences"))
-    model.close()
     np.savez_compressed(os.path.join(job.out_dir, "latents", "seed_%d_%s.npz" % (
         job.seed, job.kind)), latents=latents, rewards=train["rewards"],
         cells=train["agent_pos"], example_image=train["next_states"][example],
         example_masks=masks, example_latents=latents[example])
-    return {
-        "curves": {term: history[term] for term in TERMS},
-        "metrics": dict(
-            slots, held_out_ranking=ranking, cell_accuracy=accuracies,
-            best_epoch=history["best_epoch"],
-            held_out_reward_mse=float(np.mean(np.square(rewards - held_out["rewards"]))),
-            final_loss={term: history[term][history["best_epoch"] - 1] for term in TERMS},
-            seconds_per_epoch=float(np.mean(history["seconds"]))),
-        "samples": {"train": len(train["actions"]), "held_out": len(held_out["actions"])},
-    }
+    return dict(slots, held_out_ranking=ranking, cell_accuracy=accuracies,
+                held_out_reward_mse=float(np.mean(np.square(rewards - held_out["rewards"]))))
 
 
 SUMMARISED = {  # number over seeds -> how to read it from one seed's metrics
