@@ -1,9 +1,9 @@
-"""One training step of ours beside the PyTorch yardsticks of ../shared/peers, in turn.
+"""One training step of ours beside the PyTorch yardsticks of benchmarks/peers, in turn.
 
-Not a test: run it on an otherwise idle machine, with the peers' environment set up as
-their README says,
+Not a test: run it on an otherwise idle machine, with PyTorch in the authors' environment
+(`bash scripts/authors_cswm_env.sh` makes `.venv-authors`, the default `--peer-python`),
 
-    .venv/bin/python benchmarks/step_speed.py --peer-python /tmp/torch-peer/bin/python
+    .venv/bin/python benchmarks/step_speed.py
 
 and it writes results/benchmarks/step_speed.{json,md}. Each round times, one after the
 other, our Appendix E training step (batch 1024, K 5, H 512, on real 2D-shapes images),
@@ -35,7 +35,8 @@ from thesis_repro.models import latent  # noqa: E402
 from thesis_repro.models.latent import LatentWorldModel  # noqa: E402
 
 OUT = os.path.join(ROOT, "results", "benchmarks")
-PEERS = os.path.join(os.path.dirname(ROOT), "shared", "peers")
+PEERS = os.path.join(ROOT, "benchmarks", "peers")  # our models in PyTorch, at our sizes
+PEER_PYTHON = os.path.join(ROOT, ".venv-authors", "bin", "python")
 E_STEPS, GNN_STEPS, WARM_UP = 10, 2000, 3
 
 
@@ -101,7 +102,8 @@ def peer(python, script, args):
 
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    parser.add_argument("--peer-python", help="Python with torch for the peers")
+    parser.add_argument("--peer-python", default=PEER_PYTHON,
+                        help="a Python with torch for the peers (default %s)" % PEER_PYTHON)
     parser.add_argument("--rounds", type=int, default=5)
     parser.add_argument("--e-threads", type=int, help=argparse.SUPPRESS)  # one timing, printed
     args = parser.parse_args(argv)
@@ -109,17 +111,21 @@ def main(argv=None):
         model, step = e_step(threads=args.e_threads)
         print("ours-e step_ms=%.1f" % _timed(step, E_STEPS))
         return
-    if not args.peer_python:
-        parser.error("--peer-python is required (a Python with torch, see ../shared/peers)")
+    if not os.path.isfile(args.peer_python):
+        parser.error("--peer-python: no Python at %s; run `bash scripts/authors_cswm_env.sh` "
+                     "(PyTorch on CPU) or name a Python with torch" % args.peer_python)
     ours = {"e": e_step(), "gnn": gnn_step()}
     rows = {"e": [], "e_2_threads": [], "gnn": []}
     for round_ in range(args.rounds):
-        e_peer = peer(args.peer_python, "cswm_step_torch.py", ["1024", "5", "512", str(E_STEPS)])
+        e_peer = peer(args.peer_python, "cswm_step.py", ["--batch", "1024", "--objects", "5",
+                                                         "--hidden", "512", "--steps",
+                                                         str(E_STEPS)])
         rows["e"].append((_timed(ours["e"][1], E_STEPS), e_peer))
         rows["e_2_threads"].append((ours_in_own_process(2), e_peer))
         rows["gnn"].append((_timed(ours["gnn"][1], GNN_STEPS),
-                            peer(args.peer_python, "gnn_step_torch.py",
-                                 ["6", "32", "128", str(GNN_STEPS)])))
+                            peer(args.peer_python, "gnn_step.py",
+                                 ["--nodes", "6", "--batch", "32", "--hidden", "128",
+                                  "--steps", str(GNN_STEPS)])))
         print("round %d: E ours %.0f ms (2 threads per op: %.0f ms) peer %.0f ms; 5x5 GNN "
               "ours %.2f ms peer %.2f ms" % (round_ + 1, rows["e"][-1][0],
                                               rows["e_2_threads"][-1][0], e_peer,

@@ -765,3 +765,20 @@ def test_the_readme_s_map_names_every_module_script_and_benchmark():
     assert _unmapped("  models/gnn.py  the GNN\n", ["thesis_repro/models/gnn.py",
                                                     "thesis_repro/models/nn.py"]) == [
         "thesis_repro/models/nn.py"]
+
+
+# The parent of the checkout, a sibling folder, or an absolute path of our machines.
+OUTSIDE = re.compile(r"""os\.path\.dirname\(ROOT\)|\.\./shared|["']/(?:work|root)/""")
+
+
+def test_no_test_benchmark_or_script_reads_a_file_outside_the_checkout():
+    """What a user who clones the repository has: the checkout, and what they pass in (the
+    authors' repository, an interpreter). The PyTorch yardsticks live in benchmarks/peers."""
+    sources = [p for folder in ("tests", "benchmarks", "scripts")
+               for p in glob.glob(os.path.join(ROOT, folder, "**", "*.py"), recursive=True)]
+    reaching = {os.path.relpath(p, ROOT): OUTSIDE.findall(open(p).read()) for p in sources}
+    assert {p: found for p, found in reaching.items() if found} == {}
+    before = "PEERS = os.path.join(os.path.dirname(%s), 'shared', 'peers')" % "ROOT"
+    assert OUTSIDE.findall(before)  # what step_speed.py read before
+    assert {"gnn_step.py", "cswm_step.py"} <= set(os.listdir(os.path.join(ROOT, "benchmarks",
+                                                                        "peers")))
