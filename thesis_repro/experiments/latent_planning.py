@@ -18,6 +18,7 @@ from thesis_repro.agents import DQNAgent, train
 from thesis_repro.envs.minigrid import MiniGridMaze
 from thesis_repro.experiments import latent_models
 from thesis_repro.experiments.common.planning_result import PlanningResult
+from thesis_repro.experiments.common.units import Job
 from thesis_repro.experiments.latent_models import StoredLatentModels, unit_name
 from thesis_repro.models.evaluation import reward_scores
 from thesis_repro.planning import EncodedWorld, LatentWorld, Replayed, value_iteration
@@ -48,7 +49,7 @@ def quick_config():
 
 
 @dataclasses.dataclass(frozen=True)
-class AgentJob:
+class AgentJob(Job):
     """A unit: one DQN planning in one latent world model of one 5.2.3 seed."""
     kind: str
     seed: int  # the 5.2.3 seed of the model, and of this DQN's streams

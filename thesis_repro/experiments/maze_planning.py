@@ -18,6 +18,7 @@ from thesis_repro.envs import LAYOUTS, Maze, random_layout, step_cap
 from thesis_repro.envs.encoding import vector_state
 from thesis_repro.envs.maze import configuration_key
 from thesis_repro.experiments.common.planning_result import PlanningResult
+from thesis_repro.experiments.common.units import Job
 from thesis_repro.experiments.maze_models import StoredModels, setting_name
 from thesis_repro.models import KINDS
 from thesis_repro.models.swapped import SwappedParts
@@ -99,7 +100,7 @@ class StoredSetting(object):
 
 
 @dataclasses.dataclass(frozen=True)
-class UnseenJob:
+class UnseenJob(Job):
     """A unit: the random-maze models and the true maze, planning on a few unseen mazes."""
     layout_name: str
     first: int  # index of the first of `layouts` among the pair's unseen mazes
@@ -108,12 +109,16 @@ class UnseenJob:
     seed: int
     models: StoredModels  # the finished 5.2.1 results, or the ablation's models
     log: Progress
-    unit: str  # what `--only` names it by: `unseen_<layout>` here, a setting in the ablation
+    only_as: str  # its unit, what `--only` names: `unseen_<layout>`, a setting in the ablation
     agents: Tuple[str, ...] = AGENTS  # the DQNs per maze (`_world`)
 
     @property
     def name(self):
         return "unseen_%s/%d" % (self.layout_name, self.first)
+
+    @property
+    def unit(self):
+        return self.only_as
 
     @property
     def cost(self):
@@ -199,7 +204,7 @@ def unseen_jobs(config, layout_names, models, seed, log, unit_prefix="unseen_",
             jobs.append(UnseenJob(
                 layout_name=name, first=first,
                 layouts=tuple(layouts[first:first + config.layouts_per_job]), config=config,
-                seed=seed, models=models, log=log, unit=unit_prefix + name, agents=agents))
+                seed=seed, models=models, log=log, only_as=unit_prefix + name, agents=agents))
     return jobs
 
 

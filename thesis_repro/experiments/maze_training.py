@@ -17,6 +17,7 @@ import numpy as np
 from thesis_repro import configs, seeding, statistics
 from thesis_repro.envs import LAYOUTS, Maze, random_layout
 from thesis_repro.envs.experience import every_transition, gather, save_buffer
+from thesis_repro.experiments.common.units import Job
 from thesis_repro.experiments.maze_models import new_model, setting_name
 from thesis_repro.models import KINDS
 from thesis_repro.models.evaluation import reward_scores, transition_scores
@@ -71,7 +72,7 @@ def _score(model, buffer):
 
 
 @dataclasses.dataclass(frozen=True)
-class SettingJob:
+class SettingJob(Job):
     """One unit of 5.2.1: the data of one (regime, Fig 5.5 maze), both models trained on it."""
     regime: str
     layout_name: str

@@ -23,6 +23,7 @@ from thesis_repro.envs.experience import gather
 from thesis_repro.envs.minigrid import TILE
 from thesis_repro.envs.novel_rooms import SETTINGS, held_out_placements
 from thesis_repro.experiments import latent_planning
+from thesis_repro.experiments.common.units import Job
 from thesis_repro.models.cell_accuracy import accuracy, rollout_accuracies
 from thesis_repro.models.evaluation import reward_scores
 from thesis_repro.models.latent import TERMS, LatentWorldModel
@@ -192,7 +193,7 @@ def transition_scores(model, buffer):
 
 
 @dataclasses.dataclass(frozen=True)
-class OfModel:
+class OfModel(Job):
     """What the units of one model share: its setting, kind and seed, which name it
     (`unit_name`), and the run's config, staging folder (which holds its checkpoint) and
     log."""

@@ -20,6 +20,7 @@ import numpy as np
 from thesis_repro import configs, seeding, statistics
 from thesis_repro.envs.experience import gather
 from thesis_repro.envs.shapes import TILE, ByteImages, Shapes
+from thesis_repro.experiments.common.units import Job
 from thesis_repro.models.latent import LatentWorldModel
 from thesis_repro.models import ranking
 from thesis_repro.models.representation import affine_r2, explained_by_groups
@@ -114,7 +115,7 @@ def slot_scores(latents, positions):
 
 
 @dataclasses.dataclass(frozen=True)
-class VariantJob:
+class VariantJob(Job):
     """A unit: one C-SWM model trained with one variant of the contrastive loss."""
     variant: str
     config: Config

@@ -1,5 +1,11 @@
 """Resumable units: named jobs whose results are kept as JSON as each one finishes, and
-the end of a run (`finish`), which records the revisions its units were computed with."""
+the end of a run (`finish`), which records the revisions its units were computed with.
+
+Two words, two things: a *job* is one resumable piece of work (a `Job`, kept by its
+`name`); a *unit* is what `--only` names, and holds one job or several (5.2.2's unseen
+mazes of one pair are chunks of one unit; an ablation's model and the DQNs in it share
+one).
+"""
 import ctypes
 import dataclasses
 import functools
@@ -21,6 +27,33 @@ from thesis_repro.progress import time_left
 UNITS = ".units"  # inside a staging folder: one JSON per finished unit, and the manifest
 MANIFEST = "manifest.json"
 PARTIAL = "partial"  # inside UNITS: one folder per unfinished unit that keeps its progress
+
+
+class Job(object):
+    """What every experiment hands `run_units`: a frozen dataclass of what the work needs
+    (its config, seed, the run's `log`, and the `out_dir` it writes to, where it writes),
+    which says
+
+      name    its key: the JSON of its result in the staging folder, its progress lines
+      unit    the `--only` unit it belongs to (its name, unless several jobs share one)
+      cost    roughly proportional to its time: the estimate of the time left
+
+    and does the work when called, returning its result as JSON data."""
+
+    @property
+    def name(self):
+        raise NotImplementedError
+
+    @property
+    def unit(self):
+        return self.name
+
+    @property
+    def cost(self):
+        raise NotImplementedError
+
+    def __call__(self):
+        raise NotImplementedError
 
 
 def _unit_path(out_dir, name):
@@ -174,13 +207,8 @@ class Finished:
         return self.results[job.name]
 
 
-def unit_of(job):
-    """The `--only` name a job belongs to: its `unit`, or its `name` if it has none."""
-    return getattr(job, "unit", job.name)
-
-
 @dataclasses.dataclass(frozen=True)
-class Labelled:
+class Labelled(Job):
     """A job of an earlier experiment run under one condition of a study: named
     `<label>/<job's name>/<part>` (e.g. 'drawn/seed_1/gnn/model'), chosen by `--only
     <label>/<job's unit>`, so a condition's models and the DQNs in them share a unit."""
@@ -190,7 +218,7 @@ class Labelled:
 
     @property
     def unit(self):
-        return "%s/%s" % (self.label, unit_of(self.job))
+        return "%s/%s" % (self.label, self.job.unit)
 
     @property
     def name(self):
@@ -206,7 +234,7 @@ class Labelled:
 
 def chosen(context, jobs):
     """The jobs whose unit `context.only` names, all of them if it names none."""
-    return tuple(job for job in jobs if not context.only or unit_of(job) in context.only)
+    return tuple(job for job in jobs if not context.only or job.unit in context.only)
 
 
 def run_units(context, jobs):

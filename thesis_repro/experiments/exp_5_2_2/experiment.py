@@ -26,6 +26,7 @@ from thesis_repro.experiments import RECORDS, common, maze_models
 from thesis_repro.experiments.common import needed_models, units
 from thesis_repro.experiments.common.json_files import write_json
 from thesis_repro.experiments.common.planning_result import PlanningResult
+from thesis_repro.experiments.common.units import Job
 from thesis_repro.experiments.exp_5_2_2 import figures
 from thesis_repro.experiments.maze_models import REGIMES, StoredModels, setting_name
 from thesis_repro.experiments.maze_planning import (  # noqa: F401  (Config, quick_config,
@@ -74,7 +75,7 @@ def stored_models(context):
 
 
 @dataclasses.dataclass(frozen=True)
-class MazeJob:
+class MazeJob(Job):
     """A unit: the three DQNs on one Fig 5.5 maze, with fixed- and random-maze models."""
     layout_name: str
     config: Config
