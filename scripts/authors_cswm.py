@@ -45,91 +45,12 @@ from thesis_repro.experiments.common.json_files import read_json, write_json  # 
 from thesis_repro.experiments.common.run_records import (  # noqa: E402
     git_revision, run_record, to_jsonable)
 from thesis_repro.experiments import authors_cswm as authors  # noqa: E402
+from thesis_repro.experiments.authors_cswm import (  # noqa: E402,F401  (the tests' too)
+    FILES, PATCHES, patched_copy)
 from thesis_repro.progress import Progress, clock  # noqa: E402
 
-AUTHORS_REVISION = "e944b24bcaa42d9ee847f30163437a50f0237aa0"  # tkipf/c-swm, Jan 2020
 AUTHORS_PYTHON = os.path.join(ROOT, ".venv-authors", "bin", "python")
-FILES = ("train.py", "eval.py", "modules.py", "utils.py")
-# Their train.py resumes after its last finished epoch (the run takes hours on two cores,
-# longer than a sitting): at the end of every epoch it keeps, in resume.pt,
-# everything an uninterrupted run carries into the next one (model, Adam, both random
-# streams, the best loss and model, the log so far), and it starts from there if it exists.
-START = """# Train model.
-print('Starting model training...')
-step = 0
-best_loss = 1e9
-
-for epoch in range(1, args.epochs + 1):
-"""
-RESUMED_START = """# Train model.
-step = 0
-best_loss = 1e9
-first_epoch, seconds_before = 1, 0.0
-sitting_start = datetime.datetime.now()
-resume_file = os.path.join(save_folder, 'resume.pt')
-if os.path.exists(resume_file):
-    resumed = torch.load(resume_file, weights_only=False)
-    model.load_state_dict(resumed['model'])
-    optimizer.load_state_dict(resumed['optimizer'])
-    step, best_loss, best_state = resumed['step'], resumed['best_loss'], resumed['best_model']
-    first_epoch, seconds_before = resumed['epoch'] + 1, resumed['seconds']
-    torch.save(best_state, model_file)
-    with open(log_file, 'w') as kept_log:
-        kept_log.write(resumed['log'])
-    np.random.set_state(resumed['numpy_rng'])
-    torch.set_rng_state(resumed['torch_rng'])
-else:
-    print('Starting model training...')
-
-for epoch in range(first_epoch, args.epochs + 1):
-"""
-EPOCH_END = """    if avg_loss < best_loss:
-        best_loss = avg_loss
-        torch.save(model.state_dict(), model_file)
-"""
-KEPT_EPOCH_END = EPOCH_END + """        best_state = {k: v.clone() for k, v in model.state_dict().items()}
-
-    with open(log_file) as kept_log:
-        log_so_far = kept_log.read()
-    seconds = seconds_before + (datetime.datetime.now() - sitting_start).total_seconds()
-    torch.save({'epoch': epoch, 'model': model.state_dict(),
-                'optimizer': optimizer.state_dict(), 'step': step, 'best_loss': best_loss,
-                'best_model': best_state, 'log': log_so_far, 'seconds': seconds,
-                'numpy_rng': np.random.get_state(), 'torch_rng': torch.get_rng_state()},
-               resume_file + '.tmp')
-    os.replace(resume_file + '.tmp', resume_file)
-    with open(os.path.join(save_folder, 'kept_epoch.txt'), 'w') as kept_epoch:
-        kept_epoch.write('%d %.1f\\n' % (epoch, seconds))
-"""
-# (file, their text, ours, why): each must match exactly once (DEVIATIONS.md, App E).
-PATCHES = (
-    ("train.py", "train_loader.__iter__().next()", "next(iter(train_loader))",
-     "PyTorch >= 1.13's DataLoader iterators have no .next() (Python 3's next())"),
-    ("eval.py", "eval_loader.__iter__().next()", "next(iter(eval_loader))",
-     "the same, in eval.py"),
-    ("train.py", "shuffle=True, num_workers=4)", "shuffle=True, num_workers=0)",
-     "on two cores, four loader processes that hand each 60 MB batch over to the trainer "
-     "cost a fifth of an epoch; the batches are the same (the sampler draws in the trainer)"),
-    ("train.py", START, RESUMED_START, "resumable: the run is longer than a sitting"),
-    ("train.py", EPOCH_END, KEPT_EPOCH_END, "resumable: each finished epoch is kept"),
-)
 EVAL_BATCH = 100  # their eval.py's batch; it skips a last partial batch
-
-
-def patched_copy(repo, code_dir):
-    """Their four files copied into `code_dir` with `PATCHES` applied."""
-    os.makedirs(code_dir, exist_ok=True)
-    for name in FILES:
-        with open(os.path.join(repo, name)) as handle:
-            text = handle.read()
-        for file, old, new, _ in PATCHES:
-            if file == name:
-                if text.count(old) != 1:
-                    raise SystemExit("error: %s of %s does not hold %r once; is the checkout "
-                                     "at %s?" % (name, repo, old, AUTHORS_REVISION[:7]))
-                text = text.replace(old, new)
-        with open(os.path.join(code_dir, name), "w") as handle:
-            handle.write(text)
 
 
 def revision_of(repo):
@@ -206,7 +127,8 @@ def kept_epoch(checkpoint):
     return int(epoch), float(seconds)
 
 
-def main(argv=None):
+def parse_args(argv):
+    """The options, the checkout and the authors' environment checked."""
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--repo", required=True, help="a checkout of tkipf/c-swm")
     parser.add_argument("--out", help="the results root (default: results/, or runs/quick/ "
@@ -219,6 +141,66 @@ def main(argv=None):
                                                                       ", ".join(missing)))
     if not os.path.isfile(AUTHORS_PYTHON):
         parser.error("no %s: run scripts/authors_cswm_env.sh first" % AUTHORS_PYTHON)
+    return args
+
+
+def their_settings(latent, seed):
+    """Their train.py's options for Appendix E's config (`LatentModelConfig`)."""
+    return ["--encoder", "small", "--num-objects", str(latent.n_slots),
+            "--embedding-dim", str(latent.slot_dim), "--hidden-dim", str(latent.hidden_size),
+            "--batch-size", str(latent.batch_size), "--learning-rate",
+            str(latent.learning_rate), "--epochs", str(latent.epochs),
+            "--hinge", str(latent.margin), "--sigma", str(latent.sigma),
+            "--seed", str(seed), "--no-cuda"]
+
+
+def train_theirs(work, code, settings, log):
+    """Their train.py on the exported data, resumed after its last kept epoch; the
+    folder of their checkpoint and the seconds of training over every sitting."""
+    checkpoint = os.path.join(work, "checkpoints", "shapes")
+    resumed = kept_epoch(checkpoint)[0]
+    log("their train.py: %s%s" % (" ".join(settings), ", resumed after epoch %d" % resumed
+                                  if resumed else ""))
+    run_theirs(["train.py", "--dataset", os.path.join(work, "train.h5"), "--name", "shapes",
+                "--save-folder", os.path.join(work, "checkpoints")] + settings, code, log,
+               os.path.join(work, "train_output.txt"), mode="a")
+    return checkpoint, kept_epoch(checkpoint)[1]
+
+
+def evaluate_theirs(work, code, checkpoint, steps, log):
+    """Their eval.py at each of `steps`: `(ranking per k, seconds per k)`."""
+    theirs, seconds = {}, {}
+    for k in steps:
+        seconds["eval_%d" % k] = run_theirs(
+            ["eval.py", "--dataset", os.path.join(work, "eval.h5"), "--save-folder",
+             checkpoint, "--num-steps", str(k), "--no-cuda"], code, log,
+            os.path.join(work, "eval_%d.txt" % k))
+        with open(os.path.join(work, "eval_%d.txt" % k)) as handle:
+            theirs[str(k)] = authors.ranking(handle.read())
+    return theirs, seconds
+
+
+def read_theirs_by_ours(work, code, checkpoint, steps, target_positions, log):
+    """Their model's encodings of our plotted samples, and its k-step predictions ranked
+    by E's code episode by episode (`ranked_record`): `(latents, ranked per k)`."""
+    model_script = os.path.join(ROOT, "scripts", "authors_cswm_encode.py")
+    subprocess.run([AUTHORS_PYTHON, model_script, "encode", code, checkpoint,
+                    os.path.join(work, "plotted.npz"), os.path.join(work, "latents.npz")],
+                   check=True)
+    latents = np.load(os.path.join(work, "latents.npz"))["latents"]
+    log("their model's k-step predictions, ranked by ours (E's `ranked_record`)")
+    subprocess.run([AUTHORS_PYTHON, model_script, "rollout", code, checkpoint,
+                    os.path.join(work, "eval.h5"), ",".join(map(str, steps)),
+                    os.path.join(work, "rollouts.npz")], check=True)
+    with np.load(os.path.join(work, "rollouts.npz")) as rollouts:
+        ranked = {str(k): E.ranked_record(rollouts["predicted_%d" % k],
+                                          rollouts["targets_%d" % k], target_positions[k])
+                  for k in steps}
+    return latents, ranked
+
+
+def main(argv=None):
+    args = parse_args(argv)
     log, seed = Progress(), 1  # the thesis's seed(1), and E's
     config = E.quick_config() if args.quick else E.Config()
     if args.quick:  # their eval.py needs whole batches of 100 episodes
@@ -230,58 +212,21 @@ def main(argv=None):
     with np.load(os.path.join(work, "positions.npz")) as kept:
         positions = kept["plotted"]
         target_positions = {k: kept["after_%d" % k] for k in config.ranking_steps}
-    samples = exported["samples"]
-
-    latent = config.latent
-    settings = ["--encoder", "small", "--num-objects", str(latent.n_slots),
-                "--embedding-dim", str(latent.slot_dim), "--hidden-dim", str(latent.hidden_size),
-                "--batch-size", str(latent.batch_size), "--learning-rate",
-                str(latent.learning_rate), "--epochs", str(latent.epochs),
-                "--hinge", str(latent.margin), "--sigma", str(latent.sigma),
-                "--seed", str(seed), "--no-cuda"]
-    checkpoint = os.path.join(work, "checkpoints", "shapes")
-    resumed = kept_epoch(checkpoint)[0]
-    log("their train.py: %s%s" % (" ".join(settings), ", resumed after epoch %d" % resumed
-                                  if resumed else ""))
-    run_theirs(["train.py", "--dataset", os.path.join(work, "train.h5"), "--name", "shapes",
-                "--save-folder", os.path.join(work, "checkpoints")] + settings, code, log,
-               os.path.join(work, "train_output.txt"), mode="a")
-    seconds = {"train": kept_epoch(checkpoint)[1]}  # over every sitting
-    theirs = {}
-    for k in config.ranking_steps:
-        seconds["eval_%d" % k] = run_theirs(
-            ["eval.py", "--dataset", os.path.join(work, "eval.h5"), "--save-folder",
-             checkpoint, "--num-steps", str(k), "--no-cuda"], code, log,
-            os.path.join(work, "eval_%d.txt" % k))
-        with open(os.path.join(work, "eval_%d.txt" % k)) as handle:
-            theirs[str(k)] = authors.ranking(handle.read())
-    model_script = os.path.join(ROOT, "scripts", "authors_cswm_encode.py")
-    subprocess.run([AUTHORS_PYTHON, model_script, "encode", code, checkpoint,
-                    os.path.join(work, "plotted.npz"), os.path.join(work, "latents.npz")],
-                   check=True)
-    latents = np.load(os.path.join(work, "latents.npz"))["latents"]
-    log("their model's k-step predictions, ranked by ours (E's `ranked_record`)")
-    subprocess.run([AUTHORS_PYTHON, model_script, "rollout", code, checkpoint,
-                    os.path.join(work, "eval.h5"), ",".join(map(str, config.ranking_steps)),
-                    os.path.join(work, "rollouts.npz")], check=True)
-    with np.load(os.path.join(work, "rollouts.npz")) as rollouts:
-        ranked = {str(k): E.ranked_record(rollouts["predicted_%d" % k],
-                                          rollouts["targets_%d" % k], target_positions[k])
-                  for k in config.ranking_steps}
+    settings = their_settings(config.latent, seed)
+    checkpoint, trained = train_theirs(work, code, settings, log)
+    theirs, seconds = evaluate_theirs(work, code, checkpoint, config.ranking_steps, log)
+    seconds = dict(train=trained, **seconds)  # over every sitting
+    latents, ranked = read_theirs_by_ours(work, code, checkpoint, config.ranking_steps,
+                                          target_positions, log)
     with open(os.path.join(checkpoint, "log.txt")) as handle:
         log_text = handle.read()
-    curve = authors.training_curve(log_text)
-    batches = -(-samples // latent.batch_size)  # their DataLoader keeps the last partial one
     out = os.path.join(args.out or os.path.join(ROOT, "runs", "quick") if args.quick
                        else args.out or os.path.join(ROOT, "results"), authors.FOLDER)
-    write_results(out, log_text, {
-        "authors_average_loss": curve,  # as logged: summed batch means / samples
-        "on_our_scale": [v * samples / batches for v in curve],  # the mean over batches
-        "samples": samples, "batches_per_epoch": batches}, {
+    write_results(out, log_text, curves(log_text, exported["samples"], config.latent), {
         "ranking": theirs,  # their eval.py's output
         "ranked_by_ours": ranked,  # their predictions, each episode's rank (E's metrics)
         "slots": E.slot_scores(latents, positions),
-        "best_epoch": int(np.argmin(curve)) + 1}, run_record(
+        "best_epoch": int(np.argmin(authors.training_curve(log_text))) + 1}, run_record(
         "E_authors", config, seed, args.quick, data_exported_at=exported["git_revision"],
         authors_repository="tkipf/c-swm",
         authors_revision=revision_of(args.repo), patches=[
@@ -290,6 +235,15 @@ def main(argv=None):
             [AUTHORS_PYTHON, "-m", "pip", "freeze"], capture_output=True, text=True).stdout
         .split(), their_settings=settings, seconds=seconds), log)
     log("results in %s (%s for their training)" % (out, clock(seconds["train"])))
+
+
+def curves(log_text, samples, latent):
+    """Their log's per-epoch loss as logged, and on our scale (E's curves.json)."""
+    curve = authors.training_curve(log_text)
+    batches = -(-samples // latent.batch_size)  # their DataLoader keeps the last partial one
+    return {"authors_average_loss": curve,  # as logged: summed batch means / samples
+            "on_our_scale": [v * samples / batches for v in curve],  # the mean over batches
+            "samples": samples, "batches_per_epoch": batches}
 
 
 def write_results(out, log_text, curves, metrics, record, log):

@@ -1,6 +1,7 @@
 """What Appendix E's check against the C-SWM authors' code (tkipf/c-swm) needs of ours:
 our buffers in the HDF5 layout their `train.py` and `eval.py` read, and their logs read
-back as numbers. The authors' code itself runs in an environment of its own
+back as numbers, and the few patches their code runs with (`PATCHES`, applied to a copy by
+`patched_copy`). The authors' code itself runs in an environment of its own
 (`scripts/authors_cswm.py`); nothing here imports PyTorch.
 
 Their layout (`utils.save_list_dict_h5py`, read by `load_list_dict_h5py`): one HDF5 group
@@ -8,10 +9,77 @@ per episode, named '0', '1', ..., each with `obs` and `next_obs`, float32 `[T, 3
 in [0, 1] (channels first, as their `data_gen/env.py` writes them), and `action`, int64
 `[T]`. Our action numbering is theirs (`envs.shapes`: object `a // 4`, direction `a % 4`).
 """
+import os
 import re
 
 import h5py
 import numpy as np
+
+AUTHORS_REVISION = "e944b24bcaa42d9ee847f30163437a50f0237aa0"  # tkipf/c-swm, Jan 2020
+FILES = ("train.py", "eval.py", "modules.py", "utils.py")
+# Their train.py resumes after its last finished epoch (the run takes hours on two cores,
+# longer than a sitting): at the end of every epoch it keeps, in resume.pt,
+# everything an uninterrupted run carries into the next one (model, Adam, both random
+# streams, the best loss and model, the log so far), and it starts from there if it exists.
+START = """# Train model.
+print('Starting model training...')
+step = 0
+best_loss = 1e9
+
+for epoch in range(1, args.epochs + 1):
+"""
+RESUMED_START = """# Train model.
+step = 0
+best_loss = 1e9
+first_epoch, seconds_before = 1, 0.0
+sitting_start = datetime.datetime.now()
+resume_file = os.path.join(save_folder, 'resume.pt')
+if os.path.exists(resume_file):
+    resumed = torch.load(resume_file, weights_only=False)
+    model.load_state_dict(resumed['model'])
+    optimizer.load_state_dict(resumed['optimizer'])
+    step, best_loss, best_state = resumed['step'], resumed['best_loss'], resumed['best_model']
+    first_epoch, seconds_before = resumed['epoch'] + 1, resumed['seconds']
+    torch.save(best_state, model_file)
+    with open(log_file, 'w') as kept_log:
+        kept_log.write(resumed['log'])
+    np.random.set_state(resumed['numpy_rng'])
+    torch.set_rng_state(resumed['torch_rng'])
+else:
+    print('Starting model training...')
+
+for epoch in range(first_epoch, args.epochs + 1):
+"""
+EPOCH_END = """    if avg_loss < best_loss:
+        best_loss = avg_loss
+        torch.save(model.state_dict(), model_file)
+"""
+KEPT_EPOCH_END = EPOCH_END + """        best_state = {k: v.clone() for k, v in model.state_dict().items()}
+
+    with open(log_file) as kept_log:
+        log_so_far = kept_log.read()
+    seconds = seconds_before + (datetime.datetime.now() - sitting_start).total_seconds()
+    torch.save({'epoch': epoch, 'model': model.state_dict(),
+                'optimizer': optimizer.state_dict(), 'step': step, 'best_loss': best_loss,
+                'best_model': best_state, 'log': log_so_far, 'seconds': seconds,
+                'numpy_rng': np.random.get_state(), 'torch_rng': torch.get_rng_state()},
+               resume_file + '.tmp')
+    os.replace(resume_file + '.tmp', resume_file)
+    with open(os.path.join(save_folder, 'kept_epoch.txt'), 'w') as kept_epoch:
+        kept_epoch.write('%d %.1f\\n' % (epoch, seconds))
+"""
+# (file, their text, ours, why): each must match exactly once (DEVIATIONS.md, App E).
+PATCHES = (
+    ("train.py", "train_loader.__iter__().next()", "next(iter(train_loader))",
+     "PyTorch >= 1.13's DataLoader iterators have no .next() (Python 3's next())"),
+    ("eval.py", "eval_loader.__iter__().next()", "next(iter(eval_loader))",
+     "the same, in eval.py"),
+    ("train.py", "shuffle=True, num_workers=4)", "shuffle=True, num_workers=0)",
+     "on two cores, four loader processes that hand each 60 MB batch over to the trainer "
+     "cost a fifth of an epoch; the batches are the same (the sampler draws in the trainer)"),
+    ("train.py", START, RESUMED_START, "resumable: the run is longer than a sitting"),
+    ("train.py", EPOCH_END, KEPT_EPOCH_END, "resumable: each finished epoch is kept"),
+)
 
 FOLDER = "E_authors"  # results/E_authors/: the authors' code on our data, beside results/E
 # Their train.py logs each epoch as '====> Epoch: 7 Average loss: 0.012345', the summed
@@ -82,3 +150,19 @@ def ranking(eval_text):
         raise ValueError("expected one 'Hits @ 1: X' and one 'MRR: X' line in eval.py's "
                          "output, found %d and %d" % (len(hits), len(mrr)))
     return {"hits_at_1": hits[0], "mrr": mrr[0]}
+
+
+def patched_copy(repo, code_dir):
+    """Their four files copied into `code_dir` with `PATCHES` applied."""
+    os.makedirs(code_dir, exist_ok=True)
+    for name in FILES:
+        with open(os.path.join(repo, name)) as handle:
+            text = handle.read()
+        for file, old, new, _ in PATCHES:
+            if file == name:
+                if text.count(old) != 1:
+                    raise SystemExit("error: %s of %s does not hold %r once; is the checkout "
+                                     "at %s?" % (name, repo, old, AUTHORS_REVISION[:7]))
+                text = text.replace(old, new)
+        with open(os.path.join(code_dir, name), "w") as handle:
+            handle.write(text)
