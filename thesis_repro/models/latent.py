@@ -10,8 +10,6 @@ The graph seed sets only the initial weights. Everything random in training, the
 order and the negatives' permutation, comes from a numpy stream per epoch and is fed, so
 that training resumed from a finished epoch gives the numbers of an uninterrupted run.
 """
-import json
-import os
 import shutil
 import time
 
@@ -19,9 +17,8 @@ import numpy as np
 import tensorflow as tf
 
 from thesis_repro import seeding
-from thesis_repro.models import make_models
-from thesis_repro.models.checkpoints import (CHECKPOINT_NAME, Checkpointed, check_readable,
-                                             restore_checked)
+from thesis_repro.models import make_models, resume
+from thesis_repro.models.checkpoints import Checkpointed
 from thesis_repro.models.contrastive import contrastive_terms
 from thesis_repro.models.distinct import (distinct_batch, distinct_batch_placeholders,
                                           feed_of)
@@ -33,8 +30,6 @@ from thesis_repro.summaries import ScalarWriter
 
 TERMS = ("total", "positive", "hinge", "reward")  # Eq 5.3 and its parts (Fig 6.15, 6.19)
 EVAL_BATCH = 512  # images encoded at once outside training
-RESUME_STATE = "history.json"  # beside the full training state of the last finished epoch
-EPOCH_STATE = "epoch_%d"  # in `resume_dir`: the state after that epoch, complete once renamed
 LOG_SECONDS = 60.0  # a progress line at least this often (and at every tenth of the epochs)
 
 
@@ -182,7 +177,8 @@ class LatentWorldModel(Checkpointed):
         Returns the per-epoch mean of each term, seconds per epoch and the best epoch;
         the model is left at the best epoch's weights.
         """
-        history = self._resumed(resume_dir, log) or dict(
+        history = resume.resumed(self.resume_saver, self.session, self.training_variables,
+                                 resume_dir, log) or dict(
             {term: [] for term in self.terms}, seconds=[], best_epoch=None)
         started, done = time.time(), len(history["total"])
         logged = started
@@ -197,7 +193,7 @@ class LatentWorldModel(Checkpointed):
                 losses = self.train_epoch(data, seeding.rng(seed, "epoch", epoch))
                 self._record(history, losses, time.time() - tick, best_dir)
                 scalars.write(epoch, losses)
-                self._keep(resume_dir, history)
+                resume.keep(self.resume_saver, self.session, resume_dir, history)
                 tenth = epoch % max(1, epochs // 10) == 0 or epoch == epochs
                 if log is not None and (tenth or time.time() - logged >= LOG_SECONDS):
                     logged = time.time()
@@ -220,53 +216,6 @@ class LatentWorldModel(Checkpointed):
         if best is None or losses["total"] < history["total"][best - 1]:
             history["best_epoch"] = len(history["total"])
             self.save(best_dir)
-
-    def _keep(self, resume_dir, history):
-        """The state after a finished epoch, in a folder of its own that appears whole.
-
-        Variables and history are written under a temporary name and renamed in one step,
-        and only then is the previous epoch's folder removed: a kill at any moment leaves
-        at least one complete state.
-        """
-        if resume_dir is None:
-            return
-        final = os.path.join(resume_dir, EPOCH_STATE % len(history["total"]))
-        partial = final + ".partial"
-        shutil.rmtree(partial, ignore_errors=True)
-        os.makedirs(partial)
-        self.resume_saver.save(self.session, os.path.join(partial, "model.ckpt"),
-                               write_meta_graph=False, write_state=False)
-        with open(os.path.join(partial, RESUME_STATE), "w") as handle:
-            json.dump(history, handle)
-        os.rename(partial, final)
-        for older in _epoch_states(resume_dir)[:-1]:
-            shutil.rmtree(os.path.join(resume_dir, EPOCH_STATE % older))
-
-    def _resumed(self, resume_dir, log=None):
-        """The history of an interrupted `fit` in `resume_dir`, its state restored; or None.
-
-        A kept state that cannot be read (a damaged disk, a file cut short) is said in one
-        line and removed, and training starts from its first epoch: it is checked whole
-        before anything is restored, so the model is still at its initial weights.
-        """
-        epochs = _epoch_states(resume_dir) if resume_dir is not None else []
-        if not epochs:
-            return None
-        state = os.path.join(resume_dir, EPOCH_STATE % epochs[-1])
-        try:
-            with open(os.path.join(state, RESUME_STATE)) as handle:
-                history = json.load(handle)
-            if len(history["total"]) != epochs[-1]:
-                raise ValueError("its history holds %d epochs" % len(history["total"]))
-            check_readable(os.path.join(state, CHECKPOINT_NAME), self.training_variables)
-        except (OSError, ValueError, KeyError, TypeError) as error:  # CheckpointError too
-            if log is not None:
-                log("the training state kept in %s cannot be read (%s); starting again from "
-                    "the first epoch" % (state, str(error).split(";")[0]))
-            shutil.rmtree(resume_dir, ignore_errors=True)
-            return None
-        restore_checked(self.resume_saver, self.session, self.training_variables, state)
-        return history
 
     def _batched(self, fetch, images):
         return np.concatenate([self.session.run(fetch, {self.images: images[i:i + EVAL_BATCH]})
@@ -304,11 +253,3 @@ class LatentWorldModel(Checkpointed):
         for step in range(actions.shape[1]):
             latents = self.next_latents(latents, actions[:, step])
         return latents
-
-
-def _epoch_states(resume_dir):
-    """The finished epochs whose complete state is in `resume_dir`, in order."""
-    prefix = EPOCH_STATE.split("%")[0]
-    names = os.listdir(resume_dir) if os.path.isdir(resume_dir) else ()
-    return sorted(int(n[len(prefix):]) for n in names
-                  if n.startswith(prefix) and n[len(prefix):].isdigit())
