@@ -16,7 +16,6 @@ Where each reading's runs are: `<results>/episode_end/<reading>/<id>/`, and for 
 default reading of the run that made `<results>/<id>/` that folder itself.
 """
 import argparse
-import functools
 import math
 import os
 import sys
@@ -24,12 +23,12 @@ import sys
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, ROOT)
 
-from thesis_repro.configs import (  # noqa: E402
-    EPISODE_END, EPISODE_ENDS, LATENT_PLANNING_FIGURES, VALUE_MAP_FIGURES, episode_end_of)
+from thesis_repro.configs import EPISODE_ENDS, episode_end_of  # noqa: E402
 from thesis_repro.experiments.common.json_files import read_json, write_json  # noqa: E402
+from thesis_repro.experiments.episode_end_figures import (  # noqa: E402
+    FOLDER, copies, figure_lines, figures)
 from thesis_repro.planning.evaluation import off_target_values  # noqa: E402
 
-FOLDER = "episode_end"
 PLANNERS = ("5.2.2", "5.2.4")
 KINDS = ("gnn", "nn")
 
@@ -208,82 +207,6 @@ def _sweep_section(data, readings):
     return lines
 
 
-# What each figure draws: the entries of the run's files that it reads.
-LATENT_FILES = {"training": ("histories.json", "metrics.json"),
-                "values": ("maps.json", "metrics.json")}
-
-
-def figure_entries(folder, experiment, name, read=read_json):
-    """The data figure `name` of the run in `folder` draws (its entries of the run's files),
-    each file read by `read`."""
-    if experiment == "5.2.2":
-        key, files = VALUE_MAP_FIGURES[name], ("maps.json", "metrics.json")
-    else:
-        kind, draws = LATENT_PLANNING_FIGURES[name]
-        key = "seed_%d/%s" % (read(os.path.join(folder, "run.json"))["seed"], kind)
-        files = LATENT_FILES[draws]
-    return [read(os.path.join(folder, f)).get(key) for f in files]
-
-
-def figures(results, folders):
-    """Per experiment, figure and reading: the stored figure that shows it, relative to
-    `<results>/episode_end/`. A reading's figure that draws the same data as the default
-    reading's is the default's: it is not stored twice (it would differ only in its
-    title's reading; `copies` names the files to remove)."""
-    table, read = {}, functools.lru_cache(maxsize=None)(read_json)  # each file once
-    for experiment, names in (("5.2.2", VALUE_MAP_FIGURES), ("5.2.4", LATENT_PLANNING_FIGURES)):
-        default = folders[EPISODE_END][experiment]
-        for name in names:
-            row = table.setdefault(experiment, {}).setdefault(name, {})
-            for reading in EPISODE_ENDS:
-                folder = folders[reading][experiment]
-                if reading != EPISODE_END and default and folder and figure_entries(
-                        os.path.join(results, folder), experiment, name, read) == figure_entries(
-                        os.path.join(results, default), experiment, name, read):
-                    folder = default
-                png = folder and os.path.join(results, folder, name + ".png")
-                row[reading] = (png and os.path.exists(png) and
-                                os.path.relpath(png, os.path.join(results, FOLDER)))
-    return table
-
-
-def copies(results, data):
-    """The stored figures of a reading that `figures` names the default's for."""
-    return [path for experiment, rows in data["figures"].items() for name, cells in rows.items()
-            for reading, cell in cells.items() if data["folders"][reading][experiment]
-            for path in [os.path.join(results, data["folders"][reading][experiment],
-                                      name + ".png")]
-            if cell and os.path.exists(path) and not os.path.samefile(
-                path, os.path.join(results, FOLDER, cell))]
-
-
-def _figure_cell(cells, reading):
-    """A figure table's cell: the link to the figure `reading` shows, and whether it is the
-    default reading's."""
-    if not cells[reading]:
-        return "-"
-    same = reading != EPISODE_END and cells[reading] == cells[EPISODE_END]
-    name = os.path.splitext(os.path.basename(cells[reading]))[0]
-    return "[%s](%s)%s" % (name, cells[reading], " (same as `%s`)" % EPISODE_END if same
-                           else "")
-
-
-def _figure_lines(table):
-    lines = ["", "## Figures, reading by reading", "",
-             "Each cell is the stored figure of that reading (relative to `results/%s/`); "
-             "where a reading's figure would draw the same data as the default `%s`'s, "
-             "the default's is named and no copy is stored." % (FOLDER, EPISODE_END), ""]
-    lines += ["| figure | shows | %s |" % " | ".join("`%s`" % r for r in EPISODE_ENDS),
-              "|---|---|" + "---|" * len(EPISODE_ENDS)]
-    for experiment, rows in table.items():
-        for name, cells in rows.items():
-            shows = VALUE_MAP_FIGURES.get(name) or "%s model, %s" % LATENT_PLANNING_FIGURES[name]
-            lines.append("| Fig %s (%s) | %s | %s |" % (
-                name[len("fig_"):].replace("_", "."), experiment, shows.replace("_", " "),
-                " | ".join(_figure_cell(cells, r) for r in EPISODE_ENDS)))
-    return lines
-
-
 def markdown(data):
     readings = [r for r in EPISODE_ENDS if data["readings"][r]]
     lines = ["# How an imagined episode ends: the three readings side by side", "",
@@ -321,7 +244,7 @@ def markdown(data):
             lines.append("| %s | %s | %s |" % (kind, name, " | ".join(
                 _cell(data["readings"][r]["5.2.4"][kind][name])
                 if "5.2.4" in data["readings"][r] else "-" for r in readings)))
-    lines += _figure_lines(data["figures"])
+    lines += figure_lines(data["figures"], FOLDER)
     return "\n".join(lines) + "\n"
 
 

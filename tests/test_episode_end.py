@@ -12,6 +12,7 @@ from thesis_repro.driver import runs
 from thesis_repro import configs
 from thesis_repro.envs import LAYOUTS, Maze
 from thesis_repro.envs.minigrid import GOAL, MiniGridMaze
+from thesis_repro.experiments import episode_end_figures
 from thesis_repro.planning import LatentWorld, LearnedWorld
 
 RIGHT, DOWN = 1, 3  # MOVES: left, right, up, down
@@ -187,7 +188,7 @@ def test_a_reading_s_figure_of_the_default_s_data_is_named_once_and_its_copy_rem
     assert script.copies(str(tmp_path), data) == [
         str(tmp_path / "episode_end/true/5.2.2" / (same + ".png"))]
     assert "[fig_6_4](../5.2.2/fig_6_4.png) (same as `state`)" in "\n".join(
-        script._figure_lines(data["figures"]))
+        episode_end_figures.figure_lines(data["figures"], script.FOLDER))
 
 
 def test_the_readings_table_is_what_the_script_makes_of_the_stored_runs():
