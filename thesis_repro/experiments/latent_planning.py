@@ -17,8 +17,8 @@ from thesis_repro import configs, seeding, statistics
 from thesis_repro.agents import DQNAgent, train
 from thesis_repro.envs.minigrid import MiniGridMaze
 from thesis_repro.experiments import latent_models
+from thesis_repro.experiments.common.jobs import Job
 from thesis_repro.experiments.common.planning_result import PlanningResult
-from thesis_repro.experiments.common.units import Job
 from thesis_repro.experiments.latent_models import StoredLatentModels, unit_name
 from thesis_repro.models.evaluation import reward_scores
 from thesis_repro.planning import EncodedWorld, LatentWorld, Replayed, value_iteration

@@ -15,7 +15,7 @@ from thesis_repro import configs, seeding, statistics
 from thesis_repro.envs.experience import gather
 from thesis_repro.envs.minigrid import TILE, MiniGridMaze
 from thesis_repro.experiments import latent_models
-from thesis_repro.experiments.common.units import Job
+from thesis_repro.experiments.common.jobs import Job
 from thesis_repro.experiments.latent_models import checkpoint_dir, unit_name
 from thesis_repro.models.cell_accuracy import cell_accuracies
 from thesis_repro.models.latent import TERMS, LatentWorldModel

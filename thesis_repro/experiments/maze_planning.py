@@ -17,8 +17,8 @@ from thesis_repro.agents import DQNAgent, train
 from thesis_repro.envs import LAYOUTS, Maze, random_layout, step_cap
 from thesis_repro.envs.encoding import vector_state
 from thesis_repro.envs.maze import configuration_key
+from thesis_repro.experiments.common.jobs import Job
 from thesis_repro.experiments.common.planning_result import PlanningResult
-from thesis_repro.experiments.common.units import Job
 from thesis_repro.experiments.maze_models import StoredModels, setting_name
 from thesis_repro.models import KINDS
 from thesis_repro.models.swapped import SwappedParts

@@ -17,7 +17,7 @@ import numpy as np
 from thesis_repro import configs, seeding, statistics
 from thesis_repro.envs import LAYOUTS, Maze, random_layout
 from thesis_repro.envs.experience import every_transition, gather, save_buffer
-from thesis_repro.experiments.common.units import Job
+from thesis_repro.experiments.common.jobs import Job
 from thesis_repro.experiments.maze_models import new_model, setting_name
 from thesis_repro.models import KINDS
 from thesis_repro.models.evaluation import reward_scores, transition_scores

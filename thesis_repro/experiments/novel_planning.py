@@ -13,7 +13,7 @@ import os
 from thesis_repro import seeding
 from thesis_repro.agents import DQNAgent, train
 from thesis_repro.envs.novel_rooms import SETTINGS
-from thesis_repro.experiments.common.units import Job
+from thesis_repro.experiments.common.jobs import Job
 from thesis_repro.experiments.novel_training import (
     OfModel, checkpoint_dir, new_model, placement_transitions, planned_placements, split_of,
     unit_name)

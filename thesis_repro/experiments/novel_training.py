@@ -23,7 +23,7 @@ from thesis_repro.envs.experience import gather
 from thesis_repro.envs.minigrid import TILE
 from thesis_repro.envs.novel_rooms import SETTINGS, held_out_placements
 from thesis_repro.experiments import latent_planning
-from thesis_repro.experiments.common.units import Job
+from thesis_repro.experiments.common.jobs import Job
 from thesis_repro.models.cell_accuracy import accuracy, rollout_accuracies
 from thesis_repro.models.evaluation import reward_scores
 from thesis_repro.models.latent import TERMS, LatentWorldModel

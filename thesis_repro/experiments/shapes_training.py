@@ -20,7 +20,7 @@ import numpy as np
 from thesis_repro import configs, seeding, statistics
 from thesis_repro.envs.experience import gather
 from thesis_repro.envs.shapes import TILE, ByteImages, Shapes
-from thesis_repro.experiments.common.units import Job
+from thesis_repro.experiments.common.jobs import Job
 from thesis_repro.models.latent import LatentWorldModel
 from thesis_repro.models import ranking
 from thesis_repro.models.representation import affine_r2, explained_by_groups

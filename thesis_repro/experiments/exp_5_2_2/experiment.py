@@ -24,9 +24,9 @@ from thesis_repro.envs import LAYOUTS, Maze
 from thesis_repro.envs.experience import load_buffer
 from thesis_repro.experiments import RECORDS, common, maze_models
 from thesis_repro.experiments.common import needed_models, units
+from thesis_repro.experiments.common.jobs import Job
 from thesis_repro.experiments.common.json_files import write_json
 from thesis_repro.experiments.common.planning_result import PlanningResult
-from thesis_repro.experiments.common.units import Job
 from thesis_repro.experiments.exp_5_2_2 import figures
 from thesis_repro.experiments.maze_models import REGIMES, StoredModels, setting_name
 from thesis_repro.experiments.maze_planning import (  # noqa: F401  (Config, quick_config,

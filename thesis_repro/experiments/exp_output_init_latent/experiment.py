@@ -26,7 +26,7 @@ import time
 
 from thesis_repro import configs, plots
 from thesis_repro.experiments import RECORDS, latent_planning, latent_training
-from thesis_repro.experiments.common import units
+from thesis_repro.experiments.common import jobs, units
 from thesis_repro.experiments.common.json_files import read_json
 from thesis_repro.experiments.common.planning_result import PlanningResult
 from thesis_repro.experiments.latent_models import StoredLatentModels, unit_name
@@ -75,7 +75,7 @@ def _folder(context, label):
 
 def model_jobs(context, seeds):
     """Phase 1: the 5.2.3 models of both initialisations."""
-    return [units.Labelled(label, "model", latent_training.ModelJob(
+    return [jobs.Labelled(label, "model", latent_training.ModelJob(
         kind=kind, seed=s, config=context.config.for_init(label),
         out_dir=_folder(context, label), log=context.log,
         resume_dir=units.partial_dir(context.out_dir, "%s/%s" % (label, unit_name(s, kind)))))
@@ -84,7 +84,7 @@ def model_jobs(context, seeds):
 
 def agent_jobs(context, finished):
     """Phase 2: a 5.2.4 DQN in every model that phase 1 finished."""
-    return [units.Labelled(job.label, "dqn", latent_planning.AgentJob(
+    return [jobs.Labelled(job.label, "dqn", latent_planning.AgentJob(
         kind=job.job.kind, seed=job.job.seed, config=context.config.planning,
         models=StoredLatentModels(folder=job.job.out_dir,
                                   latent=context.config.for_init(job.label).latent),

@@ -44,7 +44,7 @@ from typing import Dict, Tuple
 
 from thesis_repro import configs, seeding
 from thesis_repro.experiments import RECORDS, maze_planning, maze_training
-from thesis_repro.experiments.common import units
+from thesis_repro.experiments.common import jobs, units
 from thesis_repro.experiments.exp_reward_cause import figures, summary
 from thesis_repro.experiments.exp_reward_cause.conditions import CONDITIONS, Condition
 from thesis_repro.experiments.maze_models import StoredModels, new_model, setting_name
@@ -105,7 +105,7 @@ def check_inputs(context):
 
 
 @dataclasses.dataclass(frozen=True)
-class ModelsJob(units.Job):
+class ModelsJob(jobs.Job):
     """The first half of a unit: one random-maze setting's models of one condition and
     seed (5.2.1's code), with the gradient probe of the GNN reward model."""
     setting: maze_training.SettingJob  # its data, the condition's config, the seed, the folder
@@ -151,7 +151,7 @@ class GradientProbe(object):
 
 
 @dataclasses.dataclass(frozen=True)
-class SettingUnit(units.Job):
+class SettingUnit(jobs.Job):
     """A unit: one condition, seed and random-maze setting. It trains the setting's models
     (`ModelsJob`) and then plans the condition's DQNs on the setting's unseen mazes in them
     (5.2.2's `UnseenJob`s, one after the other). The DQNs read the models the unit has just
