@@ -52,7 +52,9 @@ def one_hot_actions(rows, actions, picked):
 
 
 def timed_ms(step, steps):
-    """The mean time of one `step()` over `steps`, after a warm-up, in milliseconds."""
+    """The mean time of one `step()` over `steps`, after a warm-up, in milliseconds: the
+    loop `benchmarks/step_speed.py` times ours with, written again here so that the
+    yardsticks run in their own environment, without the project."""
     for _ in range(WARM_UP):
         step()
     tick = time.perf_counter()
