@@ -10,10 +10,8 @@ import dataclasses
 import json
 import os
 import signal
-import socket
 import subprocess
 import sys
-import tempfile
 import time
 
 import numpy as np
@@ -22,82 +20,15 @@ import pytest
 import run_experiments
 from conftest import refused
 from thesis_repro.driver import sweeps
-from thesis_repro.experiments.common import cluster
+from thesis_repro.experiments.common import cluster, local_cluster
 
 REPOSITORY = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-RAY = [sys.executable, "-m", "ray.scripts.scripts"]
-NODE = ["--node-ip-address", "127.0.0.1", "--num-cpus", "1", "--object-store-memory",
-        str(100 * 2 ** 20), "--disable-usage-stats"]
-
-
-def _free_port():
-    with socket.socket() as probe:
-        probe.bind(("127.0.0.1", 0))
-        return probe.getsockname()[1]
-
-
-def _command_line(pid):
-    try:
-        with open("/proc/%d/cmdline" % pid, "rb") as handle:
-            return handle.read().replace(b"\0", b" ").decode(errors="replace")
-    except OSError:
-        return ""
-
-
-def _processes_under(folder):
-    """The pids of the processes whose command line names `folder` (this cluster's)."""
-    found = []
-    for pid in filter(str.isdigit, os.listdir("/proc")):
-        try:
-            with open("/proc/%s/cmdline" % pid, "rb") as handle:
-                if folder.encode() in handle.read():
-                    found.append(int(pid))
-        except OSError:
-            pass
-    return found
-
-
-def _cluster_processes(folder, client_port):
-    """This cluster's processes: those whose command line names its temp folder, and its
-    Ray Client server, which names only its port."""
-    return sorted(set(_processes_under(folder))
-                  | set(_processes_under("--port=%d" % client_port)))
-
-
-@dataclasses.dataclass(frozen=True)
-class Cluster:
-    """A test cluster: the address to join, and what finds its processes."""
-    address: str
-    folder: str  # its --temp-dir
-    client_port: int  # its Ray Client server's
-
-    def processes(self):
-        return _cluster_processes(self.folder, self.client_port)
-
-
 @pytest.fixture(scope="session")
 def ray_cluster():
-    """The address of a two-node Ray cluster on this machine, stopped (its processes alone)
-    when the session ends. Ray puts the machine's own interface address in place of
-    127.0.0.1 (traffic stays on the machine); the head's Ray Client server, which the
-    tests do not use, gets a free port of its own instead of Ray's fixed 10001."""
-    folder, port, client_port = (tempfile.mkdtemp(prefix="ray_", dir="/tmp"), _free_port(),
-                                 _free_port())
-    address = "127.0.0.1:%d" % port
-    try:
-        subprocess.run(RAY + ["start", "--head", "--port", str(port), "--temp-dir", folder,
-                              "--include-dashboard", "false", "--ray-client-server-port",
-                              str(client_port)] + NODE, check=True,
-                       stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-        subprocess.run(RAY + ["start", "--address", address] + NODE, check=True,
-                       stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-        yield Cluster(address=address, folder=folder, client_port=client_port)
-    finally:
-        for pid in _cluster_processes(folder, client_port):
-            try:
-                os.kill(pid, signal.SIGKILL)
-            except OSError:
-                pass
+    """The address of a two-node Ray cluster on this machine (`local_cluster.started`),
+    stopped when the session ends."""
+    with local_cluster.started() as started:
+        yield started
 
 
 def _driver(argv, **kwargs):
@@ -138,7 +69,7 @@ def test_a_quick_run_on_the_cluster_reads_its_inputs_through_ray_and_equals_the_
     assert record["unit_numerics"]["mixed"] is False
     assert record["unit_numerics"]["distinct"][0]["portable_numerics"] is True
     assert os.listdir(str(fresh / "tensorboard" / "seed_1" / "nn"))  # came back
-    commands = [_command_line(pid) for pid in ray_cluster.processes()]
+    commands = [local_cluster.command_line(pid) for pid in ray_cluster.processes()]
     assert any("ray.util.client.server" in c and "--port=%d" % ray_cluster.client_port in c
                for c in commands)  # so that the session's end stops it too
 
@@ -151,7 +82,7 @@ def test_a_worker_killed_mid_unit_runs_its_unit_again_and_the_run_ends_equal(
                        ray_cluster.address])
     killed, deadline = None, time.time() + 120
     while killed is None and time.time() < deadline and process.poll() is None:
-        running = [p for p in _processes_under("ray::_task") if p != process.pid]
+        running = [p for p in local_cluster.processes_under("ray::_task") if p != process.pid]
         if running:
             time.sleep(1.0)  # into the unit
             os.kill(running[0], signal.SIGKILL)
@@ -174,7 +105,7 @@ def test_a_worker_killed_mid_unit_runs_its_unit_again_and_the_run_ends_equal(
 
 def test_a_cluster_that_does_not_answer_is_refused_in_one_line_before_any_work(
         capsys, tmp_path):
-    port = _free_port()  # nothing listens there
+    port = local_cluster.free_port()  # nothing listens there
     err = refused(capsys, ["--experiment", "E", "--quick", "--out", str(tmp_path),
                            "--cluster", "127.0.0.1:%d" % port])
     assert "--cluster 127.0.0.1:%d: nothing answers there" % port in err
