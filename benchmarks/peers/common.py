@@ -5,6 +5,7 @@ Yardsticks for `benchmarks/step_speed.py`, not part of the project: they run in 
 environment with PyTorch (`.venv-authors`, made by `scripts/authors_cswm_env.sh`), never
 in the project's TF 1.15 `.venv`.
 """
+import argparse
 import time
 
 import torch
@@ -63,6 +64,13 @@ def timed_ms(step, steps):
     return (time.perf_counter() - tick) / steps * 1e3
 
 
-def setup(seed=0):
-    torch.manual_seed(seed)
+def sizes(description, **defaults):
+    """The command line's sizes (`--name N` for each of `defaults`), torch seeded and on
+    `THREADS` threads."""
+    parser = argparse.ArgumentParser(description=description)
+    for name, default in defaults.items():
+        parser.add_argument("--" + name, type=int, default=default)
+    args = parser.parse_args()
+    torch.manual_seed(0)
     torch.set_num_threads(THREADS)
+    return args

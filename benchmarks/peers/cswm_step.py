@@ -8,23 +8,17 @@ hinge loss of Eq 4.6 (C-SWM's energy scale 0.5 / sigma^2 = 2, hinge 1), Adam.
 
 prints `peer-cswm-torch step_ms=<mean ms> batch=.. objects=.. hidden=..`.
 """
-import argparse
-
 import torch
 from torch import nn
 
-from common import Transition, edges, mlp, one_hot_actions, setup, timed_ms
+from common import Transition, edges, mlp, one_hot_actions, sizes, timed_ms
 
 DIM, DIRECTIONS, IMAGE, CELLS = 2, 4, 50, 5  # slot size, moves, pixels, cells a side
 ENERGY_SCALE, HINGE = 2.0, 1.0  # 0.5 / sigma^2 with sigma 0.5; C-SWM's hinge
 
 
 def main():
-    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    for name, default in (("batch", 1024), ("objects", 5), ("hidden", 512), ("steps", 10)):
-        parser.add_argument("--" + name, type=int, default=default)
-    args = parser.parse_args()
-    setup()
+    args = sizes(__doc__.split("\n")[0], batch=1024, objects=5, hidden=512, steps=10)
     batch, k = args.batch, args.objects
     extractor = nn.Sequential(nn.Conv2d(3, 32, IMAGE // CELLS, stride=IMAGE // CELLS),
                               nn.BatchNorm2d(32), nn.ReLU(), nn.Conv2d(32, k, 1), nn.Sigmoid())

@@ -6,21 +6,15 @@ H 128, MSE (Eq 4.1), Adam.
 
 prints `peer-torch step_ms=<mean ms> nodes=.. batch=.. hidden=..`.
 """
-import argparse
-
 import torch
 
-from common import Transition, edges, one_hot_actions, setup, timed_ms
+from common import Transition, edges, one_hot_actions, sizes, timed_ms
 
 DIM, ACTIONS = 2, 4  # a node's (x, y); left, right, up, down
 
 
 def main():
-    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    for name, default in (("nodes", 6), ("batch", 32), ("hidden", 128), ("steps", 2000)):
-        parser.add_argument("--" + name, type=int, default=default)
-    args = parser.parse_args()
-    setup()
+    args = sizes(__doc__.split("\n")[0], nodes=6, batch=32, hidden=128, steps=2000)
     rows = args.batch * args.nodes
     model = Transition(DIM, ACTIONS, args.hidden)
     optimiser = torch.optim.Adam(model.parameters(), lr=5e-4)

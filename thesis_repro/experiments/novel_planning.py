@@ -53,14 +53,15 @@ class PlanJob(OfModel):
         try:
             model.restore(checkpoint_dir(self.out_dir, self.unit))
             for placement in planned_placements(self.config, setting):
+                room = placement.room()  # built once: planned in, then its moves scored
                 result = plan_in_room(
-                    placement.room(), model, self.config.planning, self.seed,
+                    room, model, self.config.planning, self.seed,
                     (self.setting, self.kind, placement.name), "%s %s" % (
                         self.unit, placement.name), self.log,
                     os.path.join(self.out_dir, "tensorboard", self.unit, placement.name))
                 out[placement.name] = dict(
                     outcome(result.scores), split=split_of(setting, placement),
-                    transitions=placement_transitions(model, placement.room(), seeding.rng(
+                    transitions=placement_transitions(model, room, seeding.rng(
                         self.seed, "action sequences", self.setting, self.kind,
                         placement.name)))
         finally:
