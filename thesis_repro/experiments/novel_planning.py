@@ -2,8 +2,9 @@
 learned latent world of each planned placement, and a model-free DQN of the real room
 (Sec 1.2's contrast).
 
-  PlanJob      a unit: one model's DQNs, one per planned placement (latent_planning),
-               and the model's transitions and rewards in each (`placement_transitions`)
+  ModelUnit    a unit: one model trained and scored (novel_training's ModelJob), then its
+               DQNs, one per planned placement (`plans`: latent_planning), and the
+               model's transitions and rewards in each (`placement_transitions`)
   BaselineJob  a unit: one model-free DQN (Fig 5.4) over the training placements, its
                object cells as input, then run on every planned placement unchanged
 """
@@ -15,8 +16,8 @@ from thesis_repro.agents import DQNAgent, train
 from thesis_repro.envs.novel_rooms import SETTINGS
 from thesis_repro.experiments.common.jobs import Job
 from thesis_repro.experiments.novel_training import (
-    OfModel, checkpoint_dir, new_model, placement_transitions, planned_placements, split_of,
-    unit_name)
+    ModelJob, checkpoint_dir, new_model, placement_transitions, planned_placements, split_of,
+    train_and_score, unit_name)
 from thesis_repro.experiments.latent_planning import plan_in_room
 from thesis_repro.planning import CellsWorld, value_iteration
 from thesis_repro.planning.evaluation import every_start, score
@@ -34,39 +35,48 @@ def outcome(scores):
 
 
 @dataclasses.dataclass(frozen=True)
-class PlanJob(OfModel):
-    """A unit: a DQN in the latent world of each planned placement, one model's."""
+class ModelUnit(ModelJob):
+    """A unit: one model (`ModelJob`: trained, kept at its best epoch, scored), then a DQN
+    in its latent world of each planned placement. One unit, so that the planning reads
+    the checkpoint its own training wrote: a unit finished in one sitting, or on one
+    node, needs nothing of another."""
 
     @property
     def name(self):
-        return self.unit + "/planning"
+        return self.unit
 
     @property
     def cost(self):
-        return self.config.planning.dqn.episodes * len(
+        return super().cost + self.config.planning.dqn.episodes * len(
             planned_placements(self.config, SETTINGS[self.setting]))
 
     def __call__(self):
-        setting = SETTINGS[self.setting]
-        model = new_model(self.config, setting, self.kind, seed=0)
-        out = {}
-        try:
-            model.restore(checkpoint_dir(self.out_dir, self.unit))
-            for placement in planned_placements(self.config, setting):
-                room = placement.room()  # built once: planned in, then its moves scored
-                result = plan_in_room(
-                    room, model, self.config.planning, self.seed,
-                    (self.setting, self.kind, placement.name), "%s %s" % (
-                        self.unit, placement.name), self.log,
-                    os.path.join(self.out_dir, "tensorboard", self.unit, placement.name))
-                out[placement.name] = dict(
-                    outcome(result.scores), split=split_of(setting, placement),
-                    transitions=placement_transitions(model, room, seeding.rng(
-                        self.seed, "action sequences", self.setting, self.kind,
-                        placement.name)))
-        finally:
-            model.close()
-        return out
+        return dict(train_and_score(self), planning=plans(self))
+
+
+def plans(job):
+    """`{placement: outcome with its split and transitions}`: a DQN in the latent world of
+    each planned placement, planned with the model's best epoch."""
+    setting = SETTINGS[job.setting]
+    model = new_model(job.config, setting, job.kind, seed=0)
+    out = {}
+    try:
+        model.restore(checkpoint_dir(job.out_dir, job.unit))
+        for placement in planned_placements(job.config, setting):
+            room = placement.room()  # built once: planned in, then its moves scored
+            result = plan_in_room(
+                room, model, job.config.planning, job.seed,
+                (job.setting, job.kind, placement.name), "%s %s" % (
+                    job.unit, placement.name), job.log,
+                os.path.join(job.out_dir, "tensorboard", job.unit, placement.name))
+            out[placement.name] = dict(
+                outcome(result.scores), split=split_of(setting, placement),
+                transitions=placement_transitions(model, room, seeding.rng(
+                    job.seed, "action sequences", job.setting, job.kind,
+                    placement.name)))
+    finally:
+        model.close()
+    return out
 
 
 @dataclasses.dataclass(frozen=True)

@@ -3,10 +3,10 @@ on the training placements, scored on training and held-out placements apart. Sh
 the benchmark that times a unit and measures the buffers' coverage.
 
   Config, quick_config()   the settings: Table 5.4's model, 5.2.4's DQN, what is beyond
-  OfModel           what names one model's units (setting, kind, seed), which
-                    novel_planning's PlanJob shares
-  ModelJob          a unit: one model (GNN or NN, 5.2.3's architecture, K slots) of one
-                    setting and seed
+  OfModel           what names one model (setting, kind, seed)
+  ModelJob          one model (GNN or NN, 5.2.3's architecture, K slots) of one setting
+                    and seed, trained and scored (novel_planning's ModelUnit, the unit,
+                    then plans in it)
   coverage(buffer)  how many (placement, agent cell) pairs a buffer holds
   placement_accuracy, slot_object_r2, placement_transitions
                     the scores, as the README's questions read them
@@ -194,9 +194,8 @@ def transition_scores(model, buffer):
 
 @dataclasses.dataclass(frozen=True)
 class OfModel(Job):
-    """What the units of one model share: its setting, kind and seed, which name it
-    (`unit_name`), and the run's config, staging folder (which holds its checkpoint) and
-    log."""
+    """What names one model: its setting, kind and seed (`unit_name`), with the run's
+    config, staging folder (which holds its checkpoint) and log."""
     setting: str
     kind: str
     seed: int
@@ -211,7 +210,8 @@ class OfModel(Job):
 
 @dataclasses.dataclass(frozen=True)
 class ModelJob(OfModel):
-    """A unit: one latent world model of one kind for one setting and seed."""
+    """One latent world model of one kind for one setting and seed, trained and scored
+    (the benchmark's unit; the experiment's, `novel_planning.ModelUnit`, plans in it too)."""
     resume_dir: str  # where training keeps its last finished epoch (units.partial_dir)
 
     @property

@@ -32,8 +32,8 @@ from thesis_repro.experiments.common import units
 from thesis_repro.experiments.common.json_files import write_json
 from thesis_repro.experiments.exp_novel import figures, summary
 from thesis_repro.experiments.novel_training import (  # noqa: F401  (Config, quick_config:
-    Config, ModelJob, quick_config, unit_name)  # the driver's protocol)
-from thesis_repro.experiments.novel_planning import MODEL_FREE, BaselineJob, PlanJob
+    Config, quick_config, unit_name)  # the driver's protocol)
+from thesis_repro.experiments.novel_planning import MODEL_FREE, BaselineJob, ModelUnit
 from thesis_repro.models import KINDS
 
 EXPERIMENT_ID = "novel"
@@ -57,7 +57,8 @@ def check_inputs(context):
 
 
 def model_jobs(context):
-    return [ModelJob(setting=setting, kind=kind, seed=s, config=context.config,
+    """One unit per model: trained, scored, then planned in (`ModelUnit`)."""
+    return [ModelUnit(setting=setting, kind=kind, seed=s, config=context.config,
                      out_dir=context.out_dir, log=context.log,
                      resume_dir=units.partial_dir(context.out_dir, unit_name(
                          setting, s, kind) + "/model"))
@@ -69,8 +70,6 @@ def run(context):
     config = context.config
     models = units.run_units(context, model_jobs(context))
     agents = units.run_units(context, [
-        PlanJob(setting=j.setting, kind=j.kind, seed=j.seed, config=config,
-                out_dir=context.out_dir, log=context.log) for j in models.jobs] + [
         BaselineJob(setting=setting, seed=s, config=config, log=context.log)
         for setting in config.settings for s in seeds(config, context.seed)])
     metrics = summary.metrics_of(models, agents)

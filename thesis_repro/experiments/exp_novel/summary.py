@@ -28,13 +28,10 @@ def metrics_of(models, agents):
     metrics = {}
     for job in models.jobs:
         seed = metrics.setdefault(job.setting, {}).setdefault("seed_%d" % job.seed, {})
-        seed[job.kind] = dict(models[job]["metrics"])
+        seed[job.kind] = dict(models[job]["metrics"], planning=models[job]["planning"])
     for job in agents.jobs:
         seed = metrics.setdefault(job.setting, {}).setdefault("seed_%d" % job.seed, {})
-        if hasattr(job, "kind"):
-            seed[job.kind]["planning"] = agents[job]
-        else:
-            seed[MODEL_FREE] = agents[job]
+        seed[MODEL_FREE] = agents[job]
     return metrics
 
 
