@@ -7,12 +7,14 @@ Output under `out_dir`:
   CLAIMS.md      one table per thesis section and the verdicts counted (drawn from
                  metrics.json, so `--plot-only` rewrites it)
   run.json       config, seed, package versions, git revision, the inputs' revisions
+and then every README of the results folder from its template, with the verdicts of this
+ledger (`thesis_repro/readmes.py`).
 """
 import dataclasses
 import os
 
 from thesis_repro.experiments import RECORDS
-from thesis_repro import claims
+from thesis_repro import claims, readmes
 from thesis_repro.claims import ledger, reruns
 from thesis_repro.experiments.common import units
 from thesis_repro.experiments.common.json_files import read_json
@@ -59,9 +61,12 @@ def run(context):
 
 def plot(out_dir):
     """CLAIMS.md from the stored `metrics.json` (and `run.json`: a ledger of quick runs says
-    that its verdicts test the code, not the thesis)."""
+    that its verdicts test the code, not the thesis), then the READMEs of the results
+    folder that holds it, from their templates and these verdicts."""
     recorded = read_json(os.path.join(out_dir, "metrics.json"))
     quick = read_json(os.path.join(out_dir, "run.json"))["quick"]
     page = ledger.markdown(claims.CLAIMS, recorded["claims"], claims.SECTIONS, quick=quick)
     with open(os.path.join(out_dir, LEDGER), "w") as handle:
         handle.write(page + "\n" + "\n".join(reruns.markdown(recorded["reruns"])))
+    readmes.render_all(os.path.dirname(os.path.abspath(out_dir)), {
+        claim_id: row["verdict"] for claim_id, row in recorded["claims"].items()})

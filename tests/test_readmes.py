@@ -1,0 +1,123 @@
+"""READMEs rendered from their templates (`thesis_repro/readmes.py`): the committed ones
+against the committed results, and the check failing where it should."""
+import glob
+import json
+import os
+
+import pytest
+
+from thesis_repro import readmes
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+STORED = os.path.join(ROOT, "results")
+
+
+def test_every_committed_readme_is_what_its_template_renders_from_the_committed_results():
+    found = readmes.stale(STORED, readmes.ledger_verdicts(STORED))
+    assert found == [], "\n".join(
+        "%s line %d is stale: the template renders %r, the file has %r (rerun "
+        "`run_experiments.py --experiment claims --plot-only`)" % (
+            os.path.relpath(path, ROOT), line, rendered, committed)
+        for path, line, rendered, committed in found)
+
+
+# READMEs still typed by hand (issue 45 converts them one by one; a new README needs a
+# template from the start).
+TYPED = {"README.md", "results/5.2.1/README.md", "results/5.2.2/README.md",
+         "results/5.2.3/README.md", "results/5.2.4/README.md", "results/E/README.md",
+         "results/E_authors/README.md", "results/benchmarks/README.md",
+         "results/episode_end/README.md", "results/output_init_latent/README.md",
+         "results/reward_cause/README.md", "results/seeds/README.md",
+         "results/novel/README.md"}
+
+
+def test_every_readme_but_those_still_typed_renders_from_a_template():
+    found = {os.path.relpath(p, ROOT) for p in glob.glob(os.path.join(STORED, "**", "README.md"),
+                                                         recursive=True)
+             if not os.path.relpath(p, STORED).startswith("quick")} | {"README.md"}
+    templated = {os.path.relpath(readmes.readme_of(t), ROOT) for t in readmes.templates(STORED)}
+    assert sorted(found - templated) == sorted(TYPED)
+    assert "results/output_init/README.md" in templated
+
+
+TEMPLATE = """# A study
+
+{% set m = stored("study/metrics.json") %}
+Hits@1 is {{ m["gnn/hits/1"] | num(".3f") }}, the error {{ m["gnn/mse"] | num(".2g") }},
+the share {{ m["gnn/share"] | pct(".0f") }}%.
+
+Claim {{ claim("6.1a") }}.
+"""
+
+
+def _results(tmp_path, hits=0.9512, verdict="supported"):
+    """A results folder with one stored file, a ledger and one README template."""
+    (tmp_path / "study").mkdir(exist_ok=True)
+    (tmp_path / "claims").mkdir(exist_ok=True)
+    (tmp_path / "study" / "metrics.json").write_text(json.dumps(
+        {"gnn": {"hits": [0.1, hits], "mse": 4.9e-5, "share": 0.934}}))
+    (tmp_path / "claims" / "metrics.json").write_text(json.dumps(
+        {"claims": {"6.1a": {"verdict": verdict}}}))
+    (tmp_path / "study" / "README.md.j2").write_text(TEMPLATE)
+    return str(tmp_path)
+
+
+def _render(root):
+    return readmes.render_all(root, readmes.ledger_verdicts(root))
+
+
+def test_a_template_renders_each_number_from_its_file_key_and_format(tmp_path):
+    root = _results(tmp_path)
+    assert _render(root) == [os.path.join(root, "study", "README.md")]
+    text = (tmp_path / "study" / "README.md").read_text()
+    assert "Hits@1 is 0.951, the error 4.9e-5,\nthe share 93%." in text
+    assert "Claim 6.1a (**supported**)." in text
+    assert readmes.stale(root, readmes.ledger_verdicts(root)) == []
+
+
+def test_a_slipped_digit_fails_naming_the_readme_and_its_line(tmp_path):
+    root = _results(tmp_path)
+    _render(root)
+    readme = tmp_path / "study" / "README.md"
+    readme.write_text(readme.read_text().replace("0.951", "0.95"))
+    assert readmes.stale(root, readmes.ledger_verdicts(root)) == [(
+        str(readme), 4, "Hits@1 is 0.951, the error 4.9e-5,", "Hits@1 is 0.95, the error 4.9e-5,")]
+
+
+def test_a_changed_stored_number_or_verdict_makes_the_committed_readme_stale(tmp_path):
+    root = _results(tmp_path)
+    _render(root)
+    _results(tmp_path, hits=0.9612)
+    assert [line for _, line, _, _ in readmes.stale(root, readmes.ledger_verdicts(root))] == [4]
+    _render(root)
+    _results(tmp_path, hits=0.9612, verdict="partly")
+    assert readmes.stale(root, readmes.ledger_verdicts(root)) == [(
+        os.path.join(root, "study", "README.md"), 7, "Claim 6.1a (**partly**).",
+        "Claim 6.1a (**supported**).")]
+
+
+@pytest.mark.parametrize("line, named", [
+    ('{{ stored("study/metrics.json")["gnn/hits/5"] | num(".3f") }}', "'gnn/hits/5'"),
+    ('{{ stored("study/metrics.json")["gnn/r2"] | num(".3f") }}', "'gnn/r2'"),
+    ('{{ stored("study/gone.json")["gnn"] }}', "study/gone.json"),
+    ('{{ verdict("9.9z") }}', "'9.9z'"),
+    ('{{ undefined_name }}', "undefined_name"),
+])
+def test_a_reference_to_what_is_not_stored_fails_naming_the_template_and_what(tmp_path,
+                                                                             line, named):
+    root = _results(tmp_path)
+    (tmp_path / "study" / "README.md.j2").write_text(line + "\n")
+    with pytest.raises(readmes.TemplateError) as error:
+        _render(root)
+    assert "README.md.j2" in str(error.value) and named in str(error.value)
+    assert not (tmp_path / "study" / "README.md").exists()
+
+
+def test_numbers_print_in_their_format_with_short_exponents():
+    assert readmes.num(2.045e-5, ".2g") == "2e-5"
+    assert readmes.num(2.045e-5, ".3g") == "2.04e-5"
+    assert readmes.num(0.8148, ".2f") == "0.81"
+    assert readmes.num(3.2e12, ".2g") == "3.2e12"
+    assert readmes.pct(0.9951, ".1f") == "99.5"
+    with pytest.raises(readmes.TemplateError):
+        readmes.num(None, ".2f")

@@ -1,0 +1,184 @@
+"""READMEs whose numbers nobody types: each `README.md.j2` beside a README (under
+`results/`, and the repository's own) is a Jinja2 template of hand-written prose in which
+every number is a reference to a stored file, a key and a format, and every verdict a
+reference to its row of the claims ledger.
+
+In a template:
+  {% set s = stored("seeds/summary_5.2.1.json") %}    a JSON file under results/
+  {{ s["over_seeds/random_3x3_no_rooms/nn/test_transition_mse/ci95/0"] | num(".2g") }}
+                                                        a key (`/` between levels, list
+                                                        items by index) and a format
+  {{ x | pct(".0f") }}                                  a share as a percentage (no sign)
+  {{ s.interval(key, ".3f") }}, {{ s.spread(key, ".3f") }}
+                                                        a seed summary's number over seeds:
+                                                        mean [95% interval](, min-max)
+  {{ k_of(s.seeds(key), "<", t.seeds(key)) }}           `k of n` seeds where it holds
+  {{ verdict("6.5g") }}                                 the ledger's verdict of a claim
+  {{ claim("6.5g") }}                                   `6.5g (**supported**)`
+
+`--experiment claims` renders every template after writing the ledger (`render_all`); the
+tests render them from the committed results and compare with the committed READMEs
+(`stale`). A missing file or key fails, naming the template, the file and the key.
+"""
+import dataclasses
+import glob
+import json
+import os
+import re
+
+import jinja2
+
+TEMPLATE = ".j2"  # README.md.j2 renders README.md
+LEDGER = os.path.join("claims", "metrics.json")  # the ledger's verdicts, under results/
+
+
+class TemplateError(ValueError):
+    """A template refers to something the stored results do not hold."""
+
+
+@dataclasses.dataclass(frozen=True)
+class Stored:
+    """One stored JSON file, read by `/`-separated keys."""
+    path: str  # relative to the results folder, as the template names it
+    data: object
+
+    def __getitem__(self, key):
+        value = self.data
+        for part in key.split("/"):
+            try:
+                value = value[int(part)] if isinstance(value, list) else value[part]
+            except (KeyError, IndexError, ValueError, TypeError):
+                raise TemplateError("%s holds no %r (no %r)" % (self.path, key, part))
+        return value
+
+    def seeds(self, key):
+        """A seed summary's `key` in each seed (`per_seed/<seed>/<key>`), in seed order."""
+        return [self["per_seed/%s/%s" % (seed, key)]
+                for seed in sorted(self["per_seed"], key=int)]
+
+    def interval(self, key, spec):
+        """A seed summary's `key` over seeds: `mean [95% interval]`."""
+        stat = "over_seeds/" + key
+        return "%s [%s, %s]" % tuple(num(self[stat + part], spec)
+                                     for part in ("/mean", "/ci95/0", "/ci95/1"))
+
+    def spread(self, key, spec):
+        """`mean [95% interval], min-max` over seeds."""
+        stat = "over_seeds/" + key
+        return "%s, %s-%s" % (self.interval(key, spec), num(self[stat + "/min"], spec),
+                              num(self[stat + "/max"], spec))
+
+
+COMPARE = {"<": lambda a, b: a < b, ">": lambda a, b: a > b, "==": lambda a, b: a == b,
+           "<=": lambda a, b: a <= b, ">=": lambda a, b: a >= b}
+
+
+def count(values, op, others):
+    """In how many seeds `values[i] op others[i]` holds (`others` a list, or one number)."""
+    others = others if isinstance(others, list) else [others] * len(values)
+    if len(values) != len(others):
+        raise TemplateError("count: %d seeds against %d" % (len(values), len(others)))
+    return sum(COMPARE[op](a, b) for a, b in zip(values, others))
+
+
+def k_of(values, op, others):
+    """`k of n`: `count` with the number of seeds."""
+    return "%d of %d" % (count(values, op, others), len(values))
+
+
+def num(value, spec):
+    """`value` in the format `spec` (Python's), exponents without padding: 4.9e-5."""
+    if value is None:
+        raise TemplateError("a number is null in the stored file (not measured)")
+    return re.sub(r"e([+-])0*(\d)", lambda m: "e%s%s" % (
+        "-" if m.group(1) == "-" else "", m.group(2)), format(value, spec))
+
+
+def pct(value, spec):
+    """A share in [0, 1] as a percentage in the format `spec`, e.g. 0.934 -> `93.4`."""
+    return num(100.0 * value, spec)
+
+
+def templates(results_root):
+    """Every README template: under the results folder, and the repository's beside it."""
+    found = sorted(glob.glob(os.path.join(results_root, "**", "README.md" + TEMPLATE),
+                             recursive=True))
+    top = os.path.join(os.path.dirname(os.path.abspath(results_root)), "README.md" + TEMPLATE)
+    return found + ([top] if os.path.isfile(top) else [])
+
+
+def render(template_path, results_root, verdicts):
+    """The README that `template_path` renders from `results_root` and the ledger's
+    `verdicts` (`{claim id: verdict}`)."""
+    folder, name = os.path.split(os.path.abspath(template_path))
+    environment = jinja2.Environment(
+        loader=jinja2.FileSystemLoader(folder), undefined=jinja2.StrictUndefined,
+        keep_trailing_newline=True, autoescape=False)
+    environment.filters.update(num=num, pct=pct)
+
+    def stored(path):
+        try:
+            with open(os.path.join(results_root, path)) as handle:
+                return Stored(path, json.load(handle))
+        except (OSError, ValueError) as error:
+            raise TemplateError("cannot read %s: %s" % (path, error))
+
+    def verdict(claim_id):
+        if claim_id not in verdicts:
+            raise TemplateError("the ledger has no claim %r" % claim_id)
+        return verdicts[claim_id]
+
+    environment.globals.update(stored=stored, verdict=verdict, count=count, k_of=k_of,
+                               claim=lambda c: "%s (**%s**)" % (c, verdict(c)))
+    try:
+        return environment.get_template(name).render()
+    except (TemplateError, jinja2.TemplateError, ArithmeticError, LookupError, TypeError,
+            ValueError) as error:
+        raise TemplateError("%s: %s" % (template_path, error))
+
+
+def readme_of(template_path):
+    return template_path[:-len(TEMPLATE)]
+
+
+def ledger_verdicts(results_root):
+    """`{claim id: verdict}` of the ledger stored under `results_root`."""
+    with open(os.path.join(results_root, LEDGER)) as handle:
+        return {i: row["verdict"] for i, row in json.load(handle)["claims"].items()}
+
+
+def render_all(results_root, verdicts):
+    """Write every README from its template, once all of them have rendered (a template
+    that fails leaves every README as it was); return the READMEs written."""
+    rendered = [(readme_of(t), render(t, results_root, verdicts))
+                for t in templates(results_root)]
+    for readme, text in rendered:
+        with open(readme, "w") as handle:
+            handle.write(text)
+    return [readme for readme, _ in rendered]
+
+
+def first_difference(expected, found):
+    """`(line number, expected line, found line)` of the first line that differs."""
+    want, have = expected.splitlines(), found.splitlines()
+    for number, (a, b) in enumerate(zip(want, have), start=1):
+        if a != b:
+            return number, a, b
+    number = min(len(want), len(have)) + 1
+    return number, (want[number - 1:] or [""])[0], (have[number - 1:] or [""])[0]
+
+
+def stale(results_root, verdicts):
+    """Every README that its template does not render to, with its first differing line:
+    `[(README path, line number, rendered line, committed line)]`."""
+    out = []
+    for template in templates(results_root):
+        rendered = render(template, results_root, verdicts)
+        try:
+            with open(readme_of(template)) as handle:
+                committed = handle.read()
+        except OSError:
+            committed = ""
+        if rendered != committed:
+            out.append((readme_of(template),) + first_difference(rendered, committed))
+    return out
