@@ -16,7 +16,8 @@ AVX2 CPU (Zen 3, the reference's) and an AVX-512 CPU (Zen 4) at f65993f (README,
 Tolerance: `comparison.Bitwise` (rel 1e-4, abs 1e-6 near zero) for every file, except the
 pixel half's scores (all its files but `curves.json`) on a machine whose latent
 fingerprint or vector instructions are not the reference's: there `ACROSS_CPUS`, 2.6
-times the measured spread, and a `RoundingNotice` says so. On one machine the numbers are equal bit for bit
+times the measured spread (`NOVEL_ACROSS_CPUS` for the novel experiment's shares of few
+readings, measured alike), and a `RoundingNotice` says so. On one machine the numbers are equal bit for bit
 (test_models, test_planning); with the seed changed, the quick 5.2.1 metrics move by a
 median of 1.6-2.3%, and the pixel half's curves stay at rel 1e-4 on every machine, so a
 change of what the code computes shows up as a failure on either CPU.
@@ -55,6 +56,12 @@ COMMAND = "make quick-reference (for experiment %s)"
 PIXEL_HALF = ("5.2.3", "5.2.4", "E", "output_init_latent", "novel")
 ACROSS_CPUS = Within("across CPUs, the pixel half: rel 2e-2, abs 2e-5", rel=2e-2,
                      absolute=2e-5)
+# The novel experiment's quick scores are shares of a few hundred nearest-cell readings of
+# barely trained models: one reading that rounds the other way moves a share by 1/230.
+# Between the AVX2 CPU of its reference and an AVX-512 one they differed by at most 0.0048
+# (an MRR; 350 of 1818 numbers differed at all); 2.6 times that, as for ACROSS_CPUS.
+NOVEL_ACROSS_CPUS = Within("across CPUs, the novel experiment: rel 2e-2, abs 1.26e-2",
+                           rel=2e-2, absolute=1.26e-2)
 
 
 def tolerance(experiment, name, fresh_record, stored_record):
@@ -72,11 +79,12 @@ def tolerance(experiment, name, fresh_record, stored_record):
     cpus = vector_instructions(fresh_record), vector_instructions(stored_record)
     if (fresh_latent == stored_latent and cpus[0] == cpus[1]) or name == "curves.json":
         return Bitwise()
+    across = NOVEL_ACROSS_CPUS if experiment == "novel" else ACROSS_CPUS
     notice("tier 1, %s/%s: this machine's latent models may round unlike the reference's "
            "(latent fingerprint %s on %s, reference %s on %s); compared %s, its curves at "
            "%s" % (experiment, name, fresh_latent, cpus[0], stored_latent, cpus[1],
-                   ACROSS_CPUS.name, Bitwise.name))
-    return ACROSS_CPUS
+                   across.name, Bitwise.name))
+    return across
 
 
 def compare(fresh_path, stored_path, experiment, tolerance=Bitwise()):
