@@ -9,6 +9,7 @@ import pytest
 import run_experiments
 from thesis_repro import claims
 from thesis_repro.claims import ledger
+from thesis_repro.claims.stored import Count
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 STORED = os.path.join(ROOT, "results")
@@ -99,10 +100,33 @@ def test_a_changed_stored_number_flips_the_verdict_it_should(tmp_path):
     edit(root, LATENT, hinge_at_margin)
     after = verdicts(root)
     assert after["6.4d"] == ledger.SUPPORTED
-    assert before["6.2g"] == ledger.SUPPORTED and after["6.2g"] == ledger.NOT_SUPPORTED
+    # it fails with and without obstacles, then with them in no seed
+    assert before["6.2g"] == ledger.PARTLY and after["6.2g"] == ledger.NOT_SUPPORTED
     flipped = ("6.2c", "6.2g", "6.4d")  # the claims that read the changed numbers, no other
     assert {i: v for i, v in after.items() if i not in flipped} == \
         {i: v for i, v in before.items() if i not in flipped}
+
+
+def test_6_2g_holds_only_where_the_gnn_reward_fails_with_obstacles_and_not_without(tmp_path):
+    root = copy_of(tmp_path, SWEEP, RUN, LATENT)
+
+    def empty_mazes_learned(data):
+        for seed in data["per_seed"].values():
+            for layout in ("3x3_no_rooms", "5x5_no_rooms"):
+                seed["random_" + layout]["gnn"]["test_reward_on_target"] = 0.9
+    edit(root, SWEEP, empty_mazes_learned)
+    assert verdicts(root)["6.2g"] == ledger.SUPPORTED
+
+
+@pytest.mark.parametrize("failing, planning, verdict", [
+    (5, 0, ledger.SUPPORTED), (0, 5, ledger.NOT_SUPPORTED), (0, 0, ledger.PARTLY),
+    (4, 0, ledger.PARTLY), (0, 4, ledger.PARTLY)])
+def test_a_planning_claim_reads_two_thresholds(failing, planning, verdict):
+    """Fails below 50% success, plans at 95% or more; in between, or mixed, partly."""
+    reading = ledger.Reading(ours="", numbers={ledger.FAILING: failing,
+                                               ledger.PLANNING: planning},
+                             count=Count(failing, 5))
+    assert ledger.by_planning(reading) == verdict
 
 
 def test_a_claim_whose_file_lacks_its_number_fails_with_the_claims_id(tmp_path):

@@ -2,33 +2,13 @@
 the claims of Ch 6 they rest on, and the main conclusion."""
 from thesis_repro.claims import novel, sec_6_1, sec_6_2, sec_6_3, sec_6_4, sec_6_5
 from thesis_repro.claims import sources as src
-from thesis_repro.claims.ledger import (NOT_SUPPORTED, PARTLY, SUPPORTED, Claim, Reading,
+from thesis_repro.claims.ledger import (FAILING, FAILS, NOT_SUPPORTED, PARTLY, PLANNING,
+                                        PLANS, SUPPORTED, Claim, Reading, by_planning,
                                         by_seeds)
 from thesis_repro.claims.stored import Count, MissingEvidence, Stat, lookup
 
 TITLE = "Answering the research questions"
-PLANS = 0.95  # a model "can be used to learn a policy" on unseen mazes: success of 95%
 PAIR = "5x5_2_rooms"  # "when the environment is larger"
-
-
-def nn_unseen(stored):
-    context = {}
-    stats = {p: src.sweep_5_2_2(stored, "generalisation/%s/nn/success_rate" % p, context)
-             for p in src.LAYOUTS}
-    every = src.all_of(list(stats.values()), lambda v: v < PLANS)
-    rooms = src.all_of([stats[p] for p in src.ROOMS], lambda v: v < PLANS)
-    return Reading(ours="NN-model success on 20 unseen mazes: %s; below 0.95 on all four pairs "
-                        "in %s, on the two-room pairs in %s" % (
-                            "; ".join("%s %s" % (p, s.text(2)) for p, s in stats.items()),
-                            every.text(), rooms.text()),
-                   numbers=dict(src.numbers(**stats), **{"rooms seeds": rooms.k}, **context),
-                   count=every)
-
-
-def all_pairs_or_rooms(reading):
-    if reading.count.k == reading.count.n:
-        return SUPPORTED
-    return PARTLY if reading.numbers["rooms seeds"] else NOT_SUPPORTED
 
 
 def walls_and_drift(stored):
@@ -44,12 +24,15 @@ def larger_fails(stored):
     context = {}
     small, large = (src.sweep_5_2_2(stored, "generalisation/%s/gnn/success_rate" % p, context)
                     for p in src.ROOMS)
-    count = src.pairwise(small, large, lambda s, l: l < PLANS and l <= s)
+    failing = src.pairwise(small, large, lambda s, l: l < FAILS and l <= s)
+    planning = large.count(lambda l: l >= PLANS)
     return Reading(ours="GNN-model success on unseen two-room mazes: 3x3 %s, 5x5 %s; 5x5 below "
-                        "0.95 and not above 3x3 in %s" % (small.text(2), large.text(2),
-                                                          count.text()),
-                   numbers=dict(src.numbers(rooms_3x3=small, rooms_5x5=large), **context),
-                   count=count)
+                        "%s and not above 3x3 in %s, %s or more in %s" % (
+                            small.text(2), large.text(2), src.g(FAILS), failing.text(),
+                            src.g(PLANS), planning.text()),
+                   numbers=dict(src.numbers(rooms_3x3=small, rooms_5x5=large), **context,
+                                **{FAILING: failing.k, PLANNING: planning.k}),
+                   count=failing)
 
 
 def reward_is_the_cause(stored):
@@ -93,10 +76,11 @@ def unless_drawn_layers_learn(reading):
 
 def static_but_not_obstacles(stored):
     static = sec_6_1.optimal_paths(src.LAYOUTS, ("nn",))(stored)
-    unseen = sec_6_2.unseen_success(("nn",), src.ROOMS, PLANS)(stored)
-    count = Count(min(static.count.k, unseen.count.k), static.count.n)
+    unseen = sec_6_2.unseen_success(("nn",), src.ROOMS)(stored)
+    failing = Count(min(static.count.k, unseen.count.k), static.count.n)
     return Reading(ours="fixed mazes: %s; unseen two-room mazes: %s" % (static.ours, unseen.ours),
-                   numbers=dict(static.numbers, **unseen.numbers), count=count)
+                   numbers=dict(dict(static.numbers, **unseen.numbers), **{FAILING: failing.k}),
+                   count=failing)
 
 
 def objects_learned(stored):
@@ -131,9 +115,10 @@ CLAIMS = [
           sec_6_1.optimal_paths(src.LAYOUTS, src.KINDS), by_seeds, src.README_5_2_2),
     Claim("7b", "7.1", "RQ1", "The NN transition model and reward model could not effectively "
           "be used to learn a policy for unseen maze configurations", "5.2.2",
-          "supported if the NN-model DQN succeeds on fewer than 95% of the unseen mazes of "
-          "every pair in every seed; partly if only of the two-room pairs",
-          nn_unseen, all_pairs_or_rooms, src.README_5_2_2),
+          "supported if the NN-model DQN succeeds on fewer than 50% of the unseen mazes of "
+          "every pair in every seed, not supported if on 95% or more of every pair's in every "
+          "seed, partly otherwise",
+          sec_6_2.unseen_success(("nn",), src.LAYOUTS), by_planning, src.README_5_2_2),
     Claim("7c", "7.1", "RQ1, Fig 6.11c, 6.13c", "The agent thinks it can go through walls, or "
           "even walk out of the maze", "5.2.1, 5.2.2",
           "supported if both hold (6.3d in some seed, 6.3f); partly if one does",
@@ -146,9 +131,10 @@ CLAIMS = [
           src.README_5_2_1),
     Claim("7e", "7.1", "RQ1", "when the environment is larger, the GNN environment model is not "
           "accurate enough to generalize to unseen maze configurations", "5.2.2",
-          "supported in the seeds where the GNN model succeeds on fewer than 95% of the unseen "
-          "5x5 two-room mazes and not on more than of the 3x3 ones",
-          larger_fails, by_seeds, src.README_5_2_2),
+          "supported if in every seed the GNN model succeeds on fewer than 50% of the unseen "
+          "5x5 two-room mazes and not on more than of the 3x3 ones, not supported if on 95% "
+          "or more of the 5x5 ones in every seed, partly otherwise",
+          larger_fails, by_planning, src.README_5_2_2),
     Claim("7f", "7.1", "RQ1", "This is a result of the inaccurate GNN reward model",
           "reward_cause",
           "supported in the seeds where the GNN transition model planning with the NN's reward "
@@ -169,9 +155,10 @@ CLAIMS = [
     Claim("7i", "7.1", "RQ1", "The NN environment model was sufficient in the static maze "
           "configurations to learn a policy, but failed for the case of unseen maze "
           "configurations with obstacles", "5.2.2",
-          "supported in the seeds where the NN-model DQN walks a shortest path on all four fixed "
-          "mazes and succeeds on fewer than 95% of the unseen two-room mazes of both sizes",
-          static_but_not_obstacles, by_seeds, src.README_5_2_2),
+          "supported if in every seed the NN-model DQN walks a shortest path on all four fixed "
+          "mazes and succeeds on fewer than 50% of the unseen two-room mazes of both sizes, "
+          "not supported if on 95% or more of them in every seed, partly otherwise",
+          static_but_not_obstacles, by_planning, src.README_5_2_2),
     Claim("7j", "7.1", "RQ2", "By using a GNN as transition model, the true underlying state for "
           "each object was learned", "5.2.3",
           "supported in the seeds where the GNN decouples (one slot constant: the goal) and its "

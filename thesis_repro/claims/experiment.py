@@ -15,7 +15,7 @@ import os
 
 from thesis_repro.experiments import RECORDS
 from thesis_repro import claims, readmes
-from thesis_repro.claims import ledger, reruns
+from thesis_repro.claims import changes, ledger, reruns
 from thesis_repro.experiments.common import units
 from thesis_repro.experiments.common.json_files import read_json
 
@@ -65,7 +65,8 @@ def plot(out_dir):
     folder that holds it, from their templates and these verdicts."""
     recorded = read_json(os.path.join(out_dir, "metrics.json"))
     quick = read_json(os.path.join(out_dir, "run.json"))["quick"]
-    page = ledger.markdown(claims.CLAIMS, recorded["claims"], claims.SECTIONS, quick=quick)
+    page = ledger.markdown(claims.CLAIMS, recorded["claims"], claims.SECTIONS, quick=quick,
+                           changed=None if quick else (changes.OLD, changes.CHANGED))
     with open(os.path.join(out_dir, LEDGER), "w") as handle:
         handle.write(page + "\n" + "\n".join(reruns.markdown(recorded["reruns"])))
     readmes.render_all(os.path.dirname(os.path.abspath(out_dir)), {

@@ -53,10 +53,31 @@ class Row:
     missing: str = ""  # why there is no reading (NOT_RUN)
 
 
+# A DQN plans on unseen mazes at a success of PLANS or more and fails below FAILS; between
+# the two, a claim that a model is "not accurate enough to plan" holds only partly.
+PLANS, FAILS = 0.95, 0.5
+FAILING, PLANNING = "seeds failing", "seeds planning"  # a Reading's numbers, by_planning's
+
+
+def by_planning(reading):
+    """A claim that planning fails: supported if it fails (below FAILS) in every seed, not
+    supported if it plans (PLANS or more) in every seed, partly otherwise."""
+    n = reading.count.n
+    if reading.numbers[FAILING] == n:
+        return SUPPORTED
+    return NOT_SUPPORTED if reading.numbers[PLANNING] == n else PARTLY
+
+
 def by_seeds(reading):
     """Supported if the claim holds in every seed, partly in some, not supported in none."""
     count = reading.count
     return SUPPORTED if count.k == count.n else NOT_SUPPORTED if count.k == 0 else PARTLY
+
+
+def at_most_partly(reading):
+    """`by_seeds` for a causal claim whose cause the numbers cannot separate: partly where
+    what it explains holds, never more."""
+    return PARTLY if by_seeds(reading) == SUPPORTED else by_seeds(reading)
 
 
 def evaluate(claim, root, shared=None):
@@ -110,7 +131,7 @@ PREAMBLE = (
     "holds. The last column links the README that discusses the claim.")
 
 
-def markdown(claims, recorded, sections, quick=False):
+def markdown(claims, recorded, sections, quick=False, changed=None):
     """CLAIMS.md from `record`'s data: one table per thesis section, then the verdicts
     counted per section.
 
@@ -119,6 +140,8 @@ def markdown(claims, recorded, sections, quick=False):
       recorded: `record(rows)` of those claims (as stored in `metrics.json`).
       sections: `[(section id, title)]`, in the order the tables are printed.
       quick: the ledger of `--quick` runs, whose verdicts test the code, not the thesis.
+      changed: `(revision, {claim id: (old rule, its verdict at revision)})` of the rules
+        that changed since that revision's ledger (`claims/changes.py`), or None.
     """
     lines = ["# The thesis's claims against the stored results", "", PREAMBLE, ""] + (
         ["**Quick sizes** (`--quick`): these verdicts test the code, not the thesis.", ""]
@@ -128,7 +151,19 @@ def markdown(claims, recorded, sections, quick=False):
         lines += _section_table([c for c in claims if c.section == section], recorded)
         lines.append("")
     lines += ["## Verdicts per section", ""] + _verdict_counts(claims, recorded, sections)
+    if changed:
+        lines += [""] + _rule_changes(claims, recorded, *changed)
     return "\n".join(lines) + "\n"
+
+
+def _rule_changes(claims, recorded, revision, changes):
+    """The rules changed since `revision`: each old rule and verdict beside the new ones."""
+    rows = [[c.id, cell(changes[c.id][0]), "**%s**" % changes[c.id][1], cell(c.rule),
+             "**%s**" % recorded[c.id]["verdict"]] for c in claims if c.id in changes]
+    return ["## Rules changed since %s" % revision, "",
+            "Each rule below replaced the one beside it; the old verdict is the one the old "
+            "rule gave on the results of %s (its ledger)." % revision, ""] + plots.markdown_table(
+        ["id", "old rule", "its verdict", "rule now", "verdict now"], rows)
 
 
 def _section_table(chosen, recorded):

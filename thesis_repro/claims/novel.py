@@ -8,14 +8,13 @@ thesis-setting run. No rerun of this experiment exists, so the interval alone de
 "k of n" counts the seeds in which the GNN is ahead, for the reader.
 """
 from thesis_repro.claims import sources as src
-from thesis_repro.claims.ledger import NOT_SUPPORTED, PARTLY, SUPPORTED, Reading
+from thesis_repro.claims.ledger import FAILS, NOT_SUPPORTED, PARTLY, PLANS, SUPPORTED, Reading
 
 SETTINGS = ("moving_goal", "moving_goal_obstacle")  # K = 2, K = 3
 SIMPLE, MULTIPLE = SETTINGS  # Ch 7's "simple environments" and "multiple objects"
 LABELS = {"moving_goal": "K = 2", "moving_goal_obstacle": "K = 3"}
 SUCCESS = "held_out_success_rate"  # a split's mean share of starts that reach the goal
-PLANS = 0.95  # 7u: the GNN plans on held-out placements at this success or more
-FAILS = 0.5  # 7u: and fails below this
+# 7u: the GNN plans on held-out placements at a success of PLANS or more, fails below FAILS
 VERSUS = {"nn": "gnn_minus_nn/planning", "model_free": "gnn_minus_model_free"}
 
 

@@ -2,7 +2,7 @@
 DQNs that plan in them."""
 from thesis_repro.claims import sources as src
 from thesis_repro.claims.ledger import (NOT_SUPPORTED, PARTLY, SUPPORTED, Claim, Reading,
-                                        by_seeds)
+                                        at_most_partly, by_seeds)
 from thesis_repro.claims.stored import Count
 
 TITLE = "Learn environment model - fixed maze"
@@ -154,8 +154,8 @@ CLAIMS = [
           "the outliers cause the transition curves not to converge", "5.2.1",
           "supported in the seeds where both models' test transition MSE on random 3x3 "
           "two-room mazes stays at 1e-3 or above (the fixed mazes reach 1e-6 and below); "
-          "that the outliers are the cause is not separable",
-          not_converging, by_seeds, src.README_5_2_1),
+          "that the outliers are the cause is not separable, so partly at most",
+          not_converging, at_most_partly, src.README_5_2_1),
     Claim("6.1e", "6.1", "Sec 6.1 timings", "Training a GNN takes more time", "benchmarks",
           "supported if a GNN epoch (transition and reward) takes longer than an NN epoch at "
           "both sizes; the thesis's seconds are a laptop GPU's and are not compared",

@@ -1,7 +1,8 @@
 """Sec 6.2: the environment models on random mazes (5.2.1's random-maze settings and the
 unseen Fig 5.5 mazes)."""
 from thesis_repro.claims import sources as src
-from thesis_repro.claims.ledger import Claim, Reading, by_seeds
+from thesis_repro.claims.ledger import (FAILING, FAILS, NOT_SUPPORTED, PARTLY, PLANNING, PLANS,
+                                        SUPPORTED, Claim, Reading, by_planning, by_seeds)
 
 TITLE = "Learn environment model - random maze"
 
@@ -77,13 +78,54 @@ def maze_exact(kinds, layouts, holds, what):
     return evidence
 
 
+def gnn_worse_with_obstacles(stored):
+    """Evidence of 6.2e: the seeds in which the GNN mispredicts a move of both unseen Fig 5.5
+    two-room mazes and predicts a smaller share of them correctly than of both empty ones
+    ("especially in the case when the maze has obstacles")."""
+    rooms = maze_exact(("gnn",), src.ROOMS, lambda v: v < 1.0, "below 1 on both")(stored)
+    stats = {l: stored.over_seeds(src.SWEEP_5_2_1, random_key(l, "gnn",
+                                                              "maze_transition_exact_rate"))
+             for l in src.LAYOUTS}
+    seeds = src.common_seeds(list(stats.values()))
+    worse = sum(max(stats[r].per_seed[s] for r in src.ROOMS) < 1.0 and
+                max(stats[r].per_seed[s] for r in src.ROOMS)
+                < min(stats[e].per_seed[s] for e in src.EMPTY) for s in seeds)
+    return Reading(ours="%s; empty mazes: %s (3x3), %s (5x5); below 1 with obstacles and "
+                        "below the empty mazes' in %d of %d seeds" % (
+                            rooms.ours, stats[src.EMPTY[0]].text(), stats[src.EMPTY[1]].text(),
+                            worse, len(seeds)),
+                   numbers=dict(rooms.numbers, **src.numbers(**{
+                       "empty_" + l: stats[l] for l in src.EMPTY})),
+                   count=src.Count(worse, len(seeds)))
+
+
 def gnn_reward_rooms(stored):
-    stats = [stored.over_seeds(src.SWEEP_5_2_1, random_key(l, "gnn", "test_reward_on_target"))
-             for l in src.ROOMS]
-    never = src.all_of(stats, lambda v: v < 0.5)
-    return Reading(ours="GNN `R on target`, random two-room mazes: %s (3x3), %s (5x5)" % (
-        stats[0].text(), stats[1].text()),
-        numbers=src.numbers(rooms_3x3=stats[0], rooms_5x5=stats[1]), count=never)
+    """Evidence of 6.2g: the seeds in which the GNN's `R on target` is below 0.5 on both
+    random two-room settings (it fails with obstacles) and, of those, the seeds in which it
+    is 0.5 or more on both empty settings (it fails only with them)."""
+    rooms, empty = ([stored.over_seeds(src.SWEEP_5_2_1, random_key(
+        l, "gnn", "test_reward_on_target")) for l in layouts] for layouts in (src.ROOMS, src.EMPTY))
+    with_obstacles = src.all_of(rooms, lambda v: v < 0.5)
+    seeds = src.common_seeds(rooms + empty)
+    only_with = src.Count(sum(all(r.per_seed[s] < 0.5 for r in rooms)
+                              and all(e.per_seed[s] >= 0.5 for e in empty) for s in seeds),
+                          len(seeds))
+    return Reading(ours="GNN `R on target`, random two-room mazes: %s (3x3), %s (5x5); empty "
+                        "mazes: %s (3x3), %s (5x5); below 0.5 with obstacles in %s, and only "
+                        "with them in %s" % (tuple(s.text() for s in rooms + empty) + (
+                            with_obstacles.text(), only_with.text())),
+                   numbers=dict(src.numbers(rooms_3x3=rooms[0], rooms_5x5=rooms[1],
+                                            empty_3x3=empty[0], empty_5x5=empty[1]),
+                                **{"seeds failing with obstacles": with_obstacles.k}),
+                   count=only_with)
+
+
+def only_with_obstacles(reading):
+    """6.2g: supported if the GNN reward fails only with obstacles in every seed, not
+    supported if it fails with them in none, partly otherwise (it fails without them too)."""
+    if reading.count.k == reading.count.n:
+        return SUPPORTED
+    return PARTLY if reading.numbers["seeds failing with obstacles"] else NOT_SUPPORTED
 
 
 def nn_bad_with_obstacles(stored):
@@ -107,19 +149,23 @@ def nn_bad_with_obstacles(stored):
         count=src.Count(worse, len(rooms[0].per_seed)))
 
 
-def unseen_success(kinds, pairs, below):
-    """Evidence: 5.2.2's unseen-maze success of `kinds` on `pairs`, below `below` in a seed."""
+def unseen_success(kinds, pairs):
+    """Evidence: 5.2.2's unseen-maze success of `kinds` on `pairs`: the seeds in which every
+    one fails (below FAILS) and those in which every one plans (PLANS or more)."""
     def evidence(stored):
         context = {}
         stats = {(k, p): src.sweep_5_2_2(stored, "generalisation/%s/%s/success_rate" % (p, k),
                                          context) for k in kinds for p in pairs}
-        count = src.all_of(list(stats.values()), lambda v: v < below)
+        failing = src.all_of(list(stats.values()), lambda v: v < FAILS)
+        planning = src.all_of(list(stats.values()), lambda v: v >= PLANS)
         return Reading(
-            ours="success on 20 unseen mazes: %s; all below %s in %s" % (
+            ours="success on 20 unseen mazes: %s; all below %s in %s, all %s or more in %s" % (
                 "; ".join("%s %s %s" % (src.NAMES[k], p, s.text(2)) for (k, p), s
-                          in stats.items()), src.g(below), count.text()),
+                          in stats.items()), src.g(FAILS), failing.text(), src.g(PLANS),
+                planning.text()),
             numbers=dict(src.numbers(**{"%s_%s" % key: s for key, s in stats.items()}),
-                         **context), count=count)
+                         **context, **{FAILING: failing.k, PLANNING: planning.k}),
+            count=failing)
     return evidence
 
 
@@ -148,10 +194,10 @@ CLAIMS = [
           src.README_5_2_1),
     Claim("6.2e", "6.2", "Fig 6.7, 6.9, F.5", "GNN state predictions are not perfect either. "
           "Especially in the case when the maze has obstacles", "5.2.1",
-          "supported in the seeds where the GNN mispredicts a move of the unseen Fig 5.5 "
-          "two-room mazes (share below 1 on both)",
-          maze_exact(("gnn",), src.ROOMS, lambda v: v < 1.0, "below 1 on both"), by_seeds,
-          src.README_5_2_1),
+          "supported in the seeds where the GNN mispredicts a move of both unseen Fig 5.5 "
+          "two-room mazes (share below 1) and predicts a smaller share of them correctly "
+          "than of both empty ones",
+          gnn_worse_with_obstacles, by_seeds, src.README_5_2_1),
     Claim("6.2f", "6.2", "Sec 6.2", "it cannot handle the generalization to unseen "
           "environments properly, both for the GNN model and NN model", "5.2.1",
           "supported in the seeds where both models mispredict a move of both unseen Fig 5.5 "
@@ -160,9 +206,11 @@ CLAIMS = [
           src.README_5_2_1),
     Claim("6.2g", "6.2", "Sec 6.2", "the GNN cannot correctly predict the reward when "
           "obstacles are present in the maze", "5.2.1",
-          "supported in the seeds where the GNN's `R on target` is below 0.5 on both random "
-          "two-room settings",
-          gnn_reward_rooms, by_seeds, src.README_5_2_1),
+          "supported if in every seed the GNN's `R on target` is below 0.5 on both random "
+          "two-room settings and 0.5 or more on both empty ones; not supported if below 0.5 "
+          "on both two-room settings in no seed; partly otherwise (it fails without "
+          "obstacles too)",
+          gnn_reward_rooms, only_with_obstacles, src.README_5_2_1),
     Claim("6.2h", "6.2", "Sec 6.2", "The NN transition model performs badly when obstacles "
           "are present in the maze", "5.2.1",
           "supported in the seeds where the NN predicts fewer than 90% of the moves of both "
@@ -170,7 +218,8 @@ CLAIMS = [
           nn_bad_with_obstacles, by_seeds, src.README_5_2_1),
     Claim("6.2i", "6.2", "Sec 6.2", "Both environment models will not be accurate enough to "
           "be used for planning", "5.2.2",
-          "supported in the seeds where both models' DQNs succeed on fewer than 95% of the "
-          "unseen two-room mazes of both sizes; partly where some do",
-          unseen_success(src.KINDS, src.ROOMS, 0.95), by_seeds, src.README_5_2_2),
+          "supported if both models' DQNs succeed on fewer than 50% of the unseen two-room "
+          "mazes of both sizes in every seed, not supported if on 95% or more in every seed, "
+          "partly otherwise",
+          unseen_success(src.KINDS, src.ROOMS), by_planning, src.README_5_2_2),
 ]

@@ -1,7 +1,7 @@
 """Sec 6.3 (and App F): DQNs that plan in the random-maze models, on the Fig 5.5 mazes and
 on unseen ones (5.2.2)."""
 from thesis_repro.claims import sources as src
-from thesis_repro.claims.ledger import Claim, Reading, by_seeds
+from thesis_repro.claims.ledger import Claim, Reading, by_planning, by_seeds
 from thesis_repro.claims.sec_6_2 import gnn_ahead, unseen_success
 from thesis_repro.claims.stored import Count
 from thesis_repro.planning.evaluation import off_target_values
@@ -9,6 +9,7 @@ from thesis_repro.planning.evaluation import off_target_values
 TITLE = "Generalization to new maze configurations"
 DRIFT = 0.5  # an imagined position more than half a cell outside the grid has left it
 NEAR = 0.1  # a value within this of -1 is "-1"
+FIG_6_13 = "random_5x5_2_rooms"  # the maze App F's sentence is about
 
 
 def planning(layout, kind, number):
@@ -84,14 +85,16 @@ def gnn_values_at_minus_one(stored):
     largest = {s: max(off_target_values(maps[s]["gnn"])) for s in maps}
     old_maps = stored.json(src.REWARD_MAPS_5_2_2)  # under the old episode end, `reward`
     old = {s: max(off_target_values(old_maps[s]["gnn"])) for s in old_maps}
-    near = Count(sum(abs(largest[s] + 1) <= NEAR for s in planned), len(planned))
+    bounded = Count(sum(largest[s] <= -1 + NEAR for s in maps), len(maps))
+    reached = sum(abs(largest[s] + 1) <= NEAR for s in planned)
     return Reading(
-        ours="largest GNN-model max_a Q off the target, seed 1: %s; within %s of -1 on %s "
-             "where it reaches the target (Fig 6.13's maze: %s; `reward`: %s to %s)" % (
-                 ", ".join(src.g(largest[s]) for s in planned), NEAR,
-                 near.text("mazes"), src.g(largest["random_5x5_2_rooms"]),
+        ours="largest GNN-model max_a Q off the target, seed 1: %s; at most -1 + %s on %s, "
+             "Fig 6.13's maze (%s) included; within %s of -1 on %d of the %d where it reaches "
+             "the target (`reward`: %s to %s)" % (
+                 ", ".join("%s %s" % (s, src.g(largest[s])) for s in sorted(maps)), NEAR,
+                 bounded.text("mazes"), src.g(largest[FIG_6_13]), NEAR, reached, len(planned),
                  src.g(min(old.values())), src.g(max(old.values()))),
-        numbers=dict(largest, **{"reward " + s: v for s, v in old.items()}), count=near)
+        numbers=dict(largest, **{"reward " + s: v for s, v in old.items()}), count=bounded)
 
 
 CLAIMS = [
@@ -120,9 +123,10 @@ CLAIMS = [
           nn_through_obstacles, by_seeds, src.README_5_2_2),
     Claim("6.3e", "6.3", "Fig 6.11c, 6.13c", "The learned NN environment model does not "
           "generalize well to other situations with obstacles", "5.2.2",
-          "supported in the seeds where the NN-model DQN succeeds on fewer than 95% of the "
-          "unseen two-room mazes of both sizes",
-          unseen_success(("nn",), src.ROOMS, 0.95), by_seeds, src.README_5_2_2),
+          "supported if the NN-model DQN succeeds on fewer than 50% of the unseen two-room "
+          "mazes of both sizes in every seed, not supported if on 95% or more in every seed, "
+          "partly otherwise",
+          unseen_success(("nn",), src.ROOMS), by_planning, src.README_5_2_2),
     Claim("6.3f", "6.3", "Fig 6.13c", "it drifts out of the maze", "5.2.2",
           "supported if the NN agent's imagined greedy path on the 5x5 two-room maze leaves "
           "the grid by more than half a cell (seed 1: value maps are stored for the figures' "
@@ -144,7 +148,8 @@ CLAIMS = [
           src.README_5_2_2),
     Claim("6.3i", "6.3", "App F, Fig 6.13", "the maximum value it can have is -1 due to the "
           "reward model that maps everything to -1", "5.2.2",
-          "supported on the Fig 5.5 mazes where the GNN-model DQN reaches the target and its "
-          "largest value off the target is within 0.1 of -1 (seed 1)",
+          "supported on the Fig 5.5 mazes, Fig 6.13's included, where the GNN-model DQN's "
+          "largest value off the target is at most -1 + 0.1 (seed 1): the claim is a bound, "
+          "reached where the DQN reaches the target",
           gnn_values_at_minus_one, by_seeds, src.README_5_2_2),
 ]

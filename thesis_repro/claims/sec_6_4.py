@@ -31,24 +31,33 @@ def agent_slot_r2(kind):
     return evidence
 
 
-def grid_points(kinds):
+def grid_points(kinds, affine=False):
+    """Evidence: the seeds in which each of `kinds` maps the 25 cells to 25 distinct latent
+    points and reads every one-step prediction as the right cell, and with `affine` its
+    agent slot also maps onto the cell affinely with R^2 of FIT or more (6.4k's test)."""
     def evidence(stored):
         fits = {k: agent_slot_r2(k)(stored) for k in kinds}
         points = {k: stored.units(src.RUN_5_2_3, k, "distinct_latent_points") for k in kinds}
         steps = {k: stored.units(src.RUN_5_2_3, k, "cell_accuracy/one_step/agent_slot")
                  for k in kinds}
+        r2 = {k: stored.units(src.RUN_5_2_3, k, agent_r2) for k in kinds}
         count = src.all_of(list(points.values()), lambda v: v == CELLS)
         step = src.all_of(list(steps.values()), lambda v: v == 1.0)
+        seeds = src.common_seeds(list(points.values()) + list(steps.values()))
+        held = sum(all(points[k].per_seed[s] == CELLS and steps[k].per_seed[s] == 1.0 and
+                       (not affine or r2[k].per_seed[s] >= FIT) for k in kinds) for s in seeds)
         return Reading(
             ours="%s distinct latent points of the 25 cells; 25 in %s; one-step cell accuracy "
-                 "1.00 in %s; %s" % (", ".join("%s %s" % (src.NAMES[k], p.text(3)) for k, p
-                                               in points.items()), count.text(), step.text(),
-                                     "; ".join(f.ours for f in fits.values())),
+                 "1.00 in %s; %s%s" % (", ".join("%s %s" % (src.NAMES[k], p.text(3)) for k, p
+                                                 in points.items()), count.text(), step.text(),
+                                       "; ".join(f.ours for f in fits.values()),
+                                       "; all of it in %d of %d seeds" % (held, len(seeds))
+                                       if affine else ""),
             numbers=dict(src.numbers(**{"points_" + k: p for k, p in points.items()}),
                          **src.numbers(**{"one_step_" + k: s for k, s in steps.items()}),
                          **{"%s %s" % (k, n): v for k, f in fits.items()
                             for n, v in f.numbers.items()}),
-            count=src.Count(min(count.k, step.k), count.n))
+            count=src.Count(held, len(seeds)))
     return evidence
 
 

@@ -9,6 +9,7 @@ TITLE = "Planning in latent space"
 ONE_SIGN = 0.9  # |mean signed gap| at least this share of the mean |gap|: an offset
 OFFSET = 0.5  # ... and at least this large
 DECENT = 0.5  # a mean |max_a Q - V*| below this is a decent value function
+CLEAR = 0.1  # 6.5e: a predicted return this far above the best true one is a clear spike
 
 
 def optimal_policy(kinds):
@@ -63,14 +64,20 @@ def offset(stored):
                                 reward_reading_highest=max(old_returns)), count=count)
 
 
-def spikes_above_one(stored):
+def spikes_above_the_best(stored):
+    """6.5e: the thesis's bound, "the maximum achievable cumulative reward of 1", is the best
+    true return on its reward scale; on Eq 5.2's it is the best true return from the
+    episodes' start, (0, 0), the same room in every seed. A spike is clear where a predicted
+    return passes it by more than CLEAR."""
     highest = seed_stat(per_seed(stored.json(src.HISTORIES_5_2_4), "nn",
                                  lambda h: max(h["returns"])))
-    count = highest.count(lambda v: v > 1.0)
-    return Reading(ours="highest predicted return of an NN-model episode %s (the best true "
-                        "return from (0, 0) is -1.8); above 1 in %s" % (
-                            highest.text(3), count.text()),
-                   numbers=src.numbers(highest=highest), count=count)
+    best = stored.json(src.RUN_5_2_4)["seed_1/nn"]["optimal_return"]
+    count = highest.count(lambda v: v > best + CLEAR)
+    return Reading(ours="highest predicted return of an NN-model episode %s; the best true "
+                        "return from (0, 0) %s; above it by more than %s in %s" % (
+                            highest.text(3), src.g(best), CLEAR, count.text()),
+                   numbers=dict(src.numbers(highest=highest), best_true_return=best),
+                   count=count)
 
 
 def some_spike(reading):
@@ -81,9 +88,9 @@ def decent_values(stored):
     error = stored.over_seeds(src.RUN_5_2_4, "nn/value_mae")
     mse = stored.units(src.RUN_5_2_4, "nn", "reward_model/mse")
     old = stored.over_seeds(src.REWARD_5_2_4, "nn/value_mae")
-    count = src.pairwise(error, mse, lambda e, m: e < DECENT and m > 0)
+    count = error.count(lambda e: e < DECENT)
     return Reading(ours="NN: mean |max_a Q - V*| %s (`reward`: %s); reward MSE over every (cell, "
-                        "action) %s (above 0: some error); values within 0.5 in %s" % (
+                        "action) %s (its error, shown); values within 0.5 in %s" % (
                             error.text(2), old.text(2), mse.text(3), count.text()),
                    numbers=src.numbers(value_error=error, reward_mse=mse, reward_reading=old),
                    count=count)
@@ -116,8 +123,9 @@ CLAIMS = [
     Claim("6.5a", "6.5", "Sec 6.5", "The state representations learned using both models "
           "... are clearly separated and preserve the underlying grid structure", "5.2.3",
           "supported in the seeds where both models map the 25 cells to 25 distinct latent "
-          "points and read every one-step prediction as the right cell",
-          grid_points(src.KINDS), by_seeds, src.README_5_2_3),
+          "points, read every one-step prediction as the right cell and map their agent slot "
+          "affinely onto the cell with R^2 of 0.95 or more (6.4k's test of the grid)",
+          grid_points(src.KINDS, affine=True), by_seeds, src.README_5_2_3),
     Claim("6.5b", "6.5.1", "Fig 6.24", "The DQN agent that is trained in latent space using "
           "the GNN environment model, is able to learn the optimal policy", "5.2.4",
           "supported in the seeds where the GNN-latent DQN's greedy policy walks a shortest "
@@ -141,12 +149,13 @@ CLAIMS = [
           optimal_policy(("nn",)), by_seeds, src.README_5_2_4),
     Claim("6.5e", "6.5.2", "Fig 6.25b", "the reward function has some clear spikes above the "
           "maximum achievable cumulative reward of 1", "5.2.4",
-          "supported if the NN model predicts a return above 1 for some training episode in "
-          "some seed",
-          spikes_above_one, some_spike, src.README_5_2_4),
+          "supported if the NN model predicts a return above the best true return from the "
+          "start by more than 0.1 for some training episode in some seed (the thesis's 1 is "
+          "that bound on its own reward scale; Eq 5.2's is the stored optimal return)",
+          spikes_above_the_best, some_spike, src.README_5_2_4),
     Claim("6.5f", "6.5.2", "Fig 6.26", "The learned reward function has some error but is "
           "still sufficient enough to learn a decent value function", "5.2.4",
-          "supported in the seeds where the NN model's reward MSE is above 0 and its DQN's "
-          "values are within 0.5 of V* on average",
+          "supported in the seeds where the NN-latent DQN's values are within 0.5 of V* on "
+          "average; \"some error\" is shown, not judged (a learned reward always has some)",
           decent_values, by_seeds, src.README_5_2_4),
 ]

@@ -1,0 +1,63 @@
+"""The rules that issue 45 changed: each claim's old rule and the verdict it gave on the
+committed results (the ledger at 52c5a39, `results/claims/metrics.json`), printed beside
+the new rule and verdict in one table of the ledger (`ledger.markdown`). Why each changed:
+two thresholds for planning (a DQN plans at 95% success or more, fails below 50%,
+between is partly: 6.2i, 6.3e, 7b, 7e, 7i); "especially" and "when obstacles" compared
+with the empty mazes (6.2e, 6.2g); a cause the numbers cannot separate is partly at most
+(6.1d); a half that cannot fail is dropped (6.5f); a rule that left out its test or the
+thesis's figure takes it in (6.5a: 6.4k's affine R^2; 6.3i: Fig 6.13's maze, read as the
+bound it states); the thesis's "1" read as the bound it is on Eq 5.2's scale (6.5e)."""
+
+OLD = "52c5a39"  # the revision whose ledger the old verdicts are read from
+CHANGED = {  # claim id -> (its old rule, the verdict it gave at OLD)
+    "6.1d": (
+        "supported in the seeds where both models' test transition MSE on random 3x3 two-room"
+        " mazes stays at 1e-3 or above (the fixed mazes reach 1e-6 and below); that the "
+        "outliers are the cause is not separable",
+        "supported"),
+    "6.2e": (
+        "supported in the seeds where the GNN mispredicts a move of the unseen Fig 5.5 two-"
+        "room mazes (share below 1 on both)",
+        "supported"),
+    "6.2g": (
+        "supported in the seeds where the GNN's `R on target` is below 0.5 on both random "
+        "two-room settings",
+        "supported"),
+    "6.2i": (
+        "supported in the seeds where both models' DQNs succeed on fewer than 95% of the "
+        "unseen two-room mazes of both sizes; partly where some do",
+        "supported"),
+    "6.3e": (
+        "supported in the seeds where the NN-model DQN succeeds on fewer than 95% of the "
+        "unseen two-room mazes of both sizes",
+        "supported"),
+    "6.3i": (
+        "supported on the Fig 5.5 mazes where the GNN-model DQN reaches the target and its "
+        "largest value off the target is within 0.1 of -1 (seed 1)",
+        "supported"),
+    "6.5a": (
+        "supported in the seeds where both models map the 25 cells to 25 distinct latent "
+        "points and read every one-step prediction as the right cell",
+        "supported"),
+    "6.5e": (
+        "supported if the NN model predicts a return above 1 for some training episode in "
+        "some seed",
+        "not supported"),
+    "6.5f": (
+        "supported in the seeds where the NN model's reward MSE is above 0 and its DQN's "
+        "values are within 0.5 of V* on average",
+        "supported"),
+    "7b": (
+        "supported if the NN-model DQN succeeds on fewer than 95% of the unseen mazes of "
+        "every pair in every seed; partly if only of the two-room pairs",
+        "partly"),
+    "7e": (
+        "supported in the seeds where the GNN model succeeds on fewer than 95% of the unseen "
+        "5x5 two-room mazes and not on more than of the 3x3 ones",
+        "partly"),
+    "7i": (
+        "supported in the seeds where the NN-model DQN walks a shortest path on all four "
+        "fixed mazes and succeeds on fewer than 95% of the unseen two-room mazes of both "
+        "sizes",
+        "supported"),
+}
