@@ -8,6 +8,7 @@ import tensorflow as tf
 
 import reference
 from thesis_repro import configs
+from thesis_repro.configs import OutputInit
 from thesis_repro.envs import LAYOUTS, Maze
 from thesis_repro.envs.experience import every_transition
 from thesis_repro.experiments import common
@@ -90,7 +91,7 @@ def test_initialisation(kind):
 @pytest.mark.parametrize("kind", ["gnn", "nn"])
 def test_the_output_layer_ablation_draws_the_output_weights_as_the_hidden_ones(kind):
     model = EnvironmentModel(kind, n_objects=4, node_dim=2, num_actions=4, hidden_size=H,
-                             learning_rates=LR, seed=0, output_init="truncated_normal")
+                             learning_rates=LR, seed=0, output_init=OutputInit("truncated_normal"))
     values = dict(zip(_shapes(model), model.session.run(model.model_variables)))
     outputs = {name: v for name, v in values.items() if name.endswith("linear_out/w")}
     assert len(outputs) == (5 if kind == "gnn" else 2)  # f_edge, f_node x 2, f_global
@@ -105,7 +106,7 @@ def test_the_output_layer_ablation_draws_the_output_weights_as_the_hidden_ones(k
     with pytest.raises(ValueError, match=r"output_init must be one of \('zeros', "
                                          r"'truncated_normal', .*\), got 'normal'"):
         EnvironmentModel(kind, n_objects=4, node_dim=2, num_actions=4, hidden_size=H,
-                         learning_rates=LR, seed=0, output_init="normal")
+                         learning_rates=LR, seed=0, output_init=OutputInit("normal"))
 
 
 def _randomise(model, seed=0):

@@ -9,9 +9,11 @@ import numpy as np
 import pytest
 
 from comparison import read_leaves
+from thesis_repro.configs import ZEROS, OutputInit
 from thesis_repro.envs import LAYOUTS, Maze
 from thesis_repro.envs.experience import every_transition
 from thesis_repro.experiments import maze_planning
+from thesis_repro.experiments.common.json_files import to_jsonable
 from thesis_repro.experiments.exp_reward_cause import conditions
 from thesis_repro.experiments.exp_reward_cause.summary import OUTPUT_BIAS
 from thesis_repro.models.swapped import SwappedParts
@@ -24,7 +26,7 @@ LAYOUT = LAYOUTS["3x3_2_rooms"]  # 2 obstacles, target, agent: 4 nodes
 N, D = 4, 2
 
 
-def _model(kind, output_init="zeros", reward_reads="sum", seed=3, maze_size=3):
+def _model(kind, output_init=ZEROS, reward_reads="sum", seed=3, maze_size=3):
     return EnvironmentModel(kind, n_objects=N, node_dim=D, num_actions=4, hidden_size=H,
                             learning_rates=LR, seed=seed, output_init=output_init,
                             maze_size=maze_size, reward_reads=reward_reads)
@@ -43,7 +45,7 @@ def _nonzero(norms):
     return sorted(name for name, norm in norms.items() if norm != 0.0)
 
 
-@pytest.mark.parametrize("output_init", ["zeros", conditions.CONDITIONS["zeros"].output_init()])
+@pytest.mark.parametrize("output_init", [ZEROS, conditions.CONDITIONS["zeros"].output_init()])
 def test_with_zero_output_layers_only_f_globals_output_bias_gets_a_gradient(output_init):
     """The mechanism on a tiny GNN: Fig 4.2's zeros, plain or matched, leave exactly zero
     gradient on every reward variable but f_global's output bias, also after training."""
@@ -183,16 +185,19 @@ def test_a_swapped_world_steps_with_one_models_transition_and_the_others_reward(
 
 def test_a_condition_names_its_layers_by_kind_part_and_function():
     init = conditions.CONDITIONS["reward_edge_node"].output_init()
-    assert init == {
-        "gnn": {"transition": {"edge": conditions.ZERO, "node": conditions.ZERO},
-                "reward": {"edge": conditions.DRAWN, "node": conditions.DRAWN,
-                           "global": conditions.ZERO}},
-        "nn": {"transition": {"mlp": conditions.ZERO}, "reward": {"mlp": conditions.ZERO}}}
+    assert {layer: init.for_layer(*layer.split("/")) for layer in conditions.layer_names()} == {
+        "gnn/transition/edge": conditions.ZERO, "gnn/transition/node": conditions.ZERO,
+        "gnn/reward/edge": conditions.DRAWN, "gnn/reward/node": conditions.DRAWN,
+        "gnn/reward/global": conditions.ZERO, "nn/transition/mlp": conditions.ZERO,
+        "nn/reward/mlp": conditions.ZERO}
     assert len(conditions.layer_names()) == 7
-    with pytest.raises(ValueError, match="the output init names .* but not 'global'"):
-        _model("gnn", {"gnn": {"transition": "zeros", "reward": {"edge": "zeros",
-                                                                   "node": "zeros"}},
-                       "nn": "zeros"})
+    assert to_jsonable(init) == {"every": conditions.ZERO, "layers": {
+        "gnn/reward/edge": conditions.DRAWN, "gnn/reward/node": conditions.DRAWN}}
+    assert to_jsonable(ZEROS) == "zeros"  # as every run record has stored it
+    assert [OutputInit.from_jsonable(to_jsonable(i)) for i in (init, ZEROS)] == [init, ZEROS]
+    with pytest.raises(ValueError, match="the output init names no such layer: "
+                                         "gnn/reward/edges; the layers: gnn/transition/edge"):
+        _model("gnn", OutputInit(layers=(("gnn/reward/edges", conditions.DRAWN),)))
 
 
 def test_run_json_times_the_models_and_the_dqns_of_its_units_apart(quick_reward_cause):

@@ -218,12 +218,13 @@ def test_one_with_output_init_and_one_with_episode_end_reach_every_nested_config
     from thesis_repro.experiments.exp_output_init_latent import experiment as \
         exp_output_init_latent
     from thesis_repro.experiments.exp_reward_cause import experiment as exp_reward_cause
-    drawn = configs.with_output_init(exp_5_2_1.Config(), "truncated_normal")  # Table 5.2
-    assert {t.output_init for t in drawn.training.values()} == {"truncated_normal"}
+    drawn_init = configs.OutputInit("truncated_normal")
+    drawn = configs.with_output_init(exp_5_2_1.Config(), drawn_init)  # Table 5.2
+    assert {t.output_init for t in drawn.training.values()} == {drawn_init}
     assert drawn.experience == exp_5_2_1.Config().experience  # nothing else moves
     latent = exp_output_init_latent.Config()  # Table 5.4 inside the pixel ablation
-    assert configs.with_output_init(latent.models, "truncated_normal").latent == \
-        dataclasses.replace(latent.models.latent, output_init="truncated_normal")
+    assert configs.with_output_init(latent.models, drawn_init).latent == \
+        dataclasses.replace(latent.models.latent, output_init=drawn_init)
     for composite in (exp_output_init.Config(), latent, exp_reward_cause.Config()):
         ended = configs.with_episode_end(composite, "true")
         assert ended.planning.episode_end == "true"

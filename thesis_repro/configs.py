@@ -3,7 +3,7 @@
 Configs are frozen dataclasses; quick variants for tests come from `dataclasses.replace`.
 """
 import dataclasses
-from typing import Any
+from typing import Any, Tuple
 
 
 @dataclasses.dataclass(frozen=True)
@@ -18,6 +18,38 @@ class ExperienceConfig:
 
 
 @dataclasses.dataclass(frozen=True)
+class OutputInit:
+    """How the MLPs' output layers start. Fig 4.2: "The output layer is initialized with
+    zeros". One init (`models.mlp.OUTPUT_INITS`) for every output layer, `every`, except
+    the layers that `layers` names by kind, part and update function ('gnn/reward/edge';
+    `models.OUTPUT_LAYERS` lists them): the output-layer ablations and the reward-cause
+    study's conditions."""
+    every: str = "zeros"
+    layers: Tuple[Tuple[str, str], ...] = ()  # ('kind/part/function', init) pairs
+
+    def __post_init__(self):
+        object.__setattr__(self, "layers", tuple(sorted(self.layers)))  # one order, one record
+
+    @classmethod
+    def from_jsonable(cls, value):
+        """The record that `to_jsonable` wrote (a run record's config)."""
+        if isinstance(value, str):
+            return cls(every=value)
+        return cls(every=value["every"], layers=tuple(value["layers"].items()))
+
+    def for_layer(self, kind, part, function):
+        return dict(self.layers).get("%s/%s/%s" % (kind, part, function), self.every)
+
+    def to_jsonable(self):
+        """One init as its name (as run records have always stored it), else both fields."""
+        return self.every if not self.layers else {"every": self.every,
+                                                   "layers": dict(self.layers)}
+
+
+ZEROS = OutputInit()  # Fig 4.2
+
+
+@dataclasses.dataclass(frozen=True)
 class ModelTrainConfig:
     """Training of the transition and reward models, GNN and NN alike (Table 5.2)."""
     random_maze_epochs: int  # Table 5.2 'number of epochs' (random mazes, Sec 6.2)
@@ -26,9 +58,7 @@ class ModelTrainConfig:
     hidden_size: int  # Table 5.2 'Hidden units' (H of Fig 4.2, 4.3)
     lr_transition: float  # Table 5.2 'learning rate transition model'
     lr_reward: float  # Table 5.2 'learning rate reward model'
-    # Fig 4.2: every MLP's output layer starts at zero; or one init by kind, part and
-    # update function (models.make_models; the reward-cause study's conditions)
-    output_init: Any = "zeros"
+    output_init: OutputInit = ZEROS  # Fig 4.2: every MLP's output layer starts at zero
 
     @property
     def learning_rates(self):
@@ -124,6 +154,14 @@ def with_episode_end(config, episode_end):
     return with_field(config, "episode_end", episode_end)
 
 
+def read_model_config(record_class, recorded):
+    """A model config (`ModelTrainConfig`, `LatentModelConfig`) from a run record's JSON."""
+    fields = dict(recorded)
+    if "output_init" in fields:  # records older than the field hold the default
+        fields["output_init"] = OutputInit.from_jsonable(fields["output_init"])
+    return record_class(**fields)
+
+
 def with_output_init(config, output_init):
     """`config` whose every model config (a dataclass with an `output_init` field: Table
     5.2's `ModelTrainConfig` per maze size, Table 5.4's `LatentModelConfig`) starts its
@@ -181,7 +219,7 @@ class LatentModelConfig:
     action_nodes: str = "all"  # the one-hot action on every slot (C-SWM's copy_action)
     reward_model: bool = True  # Eq 4.7 in the loss (Eq 5.3); Appendix E has no reward
     batch_norm_decay: float = 0.9  # Fig 5.6's BatchNorm, as PyTorch's momentum 0.1 (C-SWM)
-    output_init: str = "zeros"  # Fig 4.2: the transition and reward MLPs' output layers
+    output_init: OutputInit = ZEROS  # Fig 4.2: the transition and reward MLPs' output layers
     # How, not what: train on each batch's distinct images and (image, action) pairs once
     # each (models/distinct.py), the same loss and gradient; worth it where images repeat.
     distinct_rows: bool = True

@@ -36,7 +36,8 @@ class StoredLatentModels:
     def read(cls, folder):
         """The models of a finished 5.2.3 run, with the config its `run.json` records."""
         recorded = read_json(os.path.join(folder, "run.json"))["config"]["latent"]
-        return cls(folder=folder, latent=configs.LatentModelConfig(**recorded))
+        return cls(folder=folder,
+                   latent=configs.read_model_config(configs.LatentModelConfig, recorded))
 
     def load(self, seed, kind):
         """Restore the best epoch of one trained model: a `LatentWorldModel`.

@@ -57,7 +57,7 @@ class StoredModels:
         """The models of a finished 5.2.1 run, with the config its `run.json` records."""
         recorded = read_json(os.path.join(folder, "run.json"))["config"]["training"]
         return cls(folder=folder, training={
-            int(size): configs.ModelTrainConfig(**training)
+            int(size): configs.read_model_config(configs.ModelTrainConfig, training)
             for size, training in recorded.items()})
 
     def load(self, setting, kind):

@@ -24,43 +24,48 @@ import tensorflow as tf
 
 tf.compat.v1.logging.set_verbosity(tf.compat.v1.logging.ERROR)  # TF 1.15 deprecation notes
 
+from thesis_repro.configs import ZEROS
 from thesis_repro.models import gnn, nn
 from thesis_repro.models.gnn import GNNReward, GNNTransition
-from thesis_repro.models.mlp import pick
 from thesis_repro.models.nn import NNReward, NNTransition
 
 
 def _gnn(node_dim, num_actions, hidden_size, action_nodes, output_init, reward_reads):
-    return (GNNTransition(node_dim, num_actions, hidden_size, action_nodes,
-                          pick(output_init, "transition")),
-            GNNReward(node_dim, num_actions, hidden_size, action_nodes,
-                      pick(output_init, "reward"), reads=reward_reads))
+    return (GNNTransition(node_dim, num_actions, hidden_size, action_nodes, output_init),
+            GNNReward(node_dim, num_actions, hidden_size, action_nodes, output_init,
+                      reads=reward_reads))
 
 
 def _nn(node_dim, num_actions, hidden_size, action_nodes, output_init, reward_reads):
     del node_dim, action_nodes, reward_reads  # the NN sees the flattened state and one action
-    return (NNTransition(num_actions, hidden_size, pick(output_init, "transition")),
-            NNReward(num_actions, hidden_size, pick(output_init, "reward")))
+    return (NNTransition(num_actions, hidden_size, output_init),
+            NNReward(num_actions, hidden_size, output_init))
 
 
 MODEL_KINDS = {"gnn": _gnn, "nn": _nn}
 KINDS = tuple(MODEL_KINDS)  # the two environment models the thesis compares
-# The output layers of each kind, by part, as `mlp.pick` names them.
+# The output layers of each kind, by part, as `configs.OutputInit.for_layer` names them.
 OUTPUT_LAYERS = {"gnn": {"transition": gnn.TRANSITION_FUNCTIONS, "reward": gnn.REWARD_FUNCTIONS},
                  "nn": {"transition": nn.FUNCTIONS, "reward": nn.FUNCTIONS}}
+LAYERS = tuple("%s/%s/%s" % (kind, part, function) for kind, parts in OUTPUT_LAYERS.items()
+               for part, functions in parts.items() for function in functions)
 
 
 def make_models(kind, node_dim, num_actions, hidden_size, action_nodes="agent",
-                output_init="zeros", reward_reads="sum"):
+                output_init=ZEROS, reward_reads="sum"):
     """The `(transition, reward)` Sonnet modules of one kind, `'gnn'` or `'nn'`.
 
-    `output_init` starts the output layers of their MLPs (`mlp.OUTPUT_INITS`): one init
+    `output_init` (`configs.OutputInit`) starts the output layers of their MLPs: one init
     for all (Fig 4.2's zeros, or the hidden layers' truncated normal: the output-layer
-    ablations), or a mapping by kind, part and update function (`OUTPUT_LAYERS`,
-    `mlp.pick`). `reward_reads` is what the GNN reward's f_global reads
+    ablations), or one per layer by kind, part and update function (`OUTPUT_LAYERS`).
+    `reward_reads` is what the GNN reward's f_global reads
     (`gnn.REWARD_GLOBALS`; Eq 4.5: 'sum').
     """
     if kind not in MODEL_KINDS:
         raise ValueError("model kind must be one of %s, got %r" % (sorted(MODEL_KINDS), kind))
-    return MODEL_KINDS[kind](node_dim, num_actions, hidden_size, action_nodes,
-                             pick(output_init, kind), reward_reads)
+    unknown = sorted(set(dict(output_init.layers)) - set(LAYERS))
+    if unknown:
+        raise ValueError("the output init names no such layer: %s; the layers: %s" % (
+            ", ".join(unknown), ", ".join(LAYERS)))
+    return MODEL_KINDS[kind](node_dim, num_actions, hidden_size, action_nodes, output_init,
+                             reward_reads)

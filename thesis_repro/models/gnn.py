@@ -11,7 +11,8 @@ from graph_nets import blocks, graphs
 
 from thesis_repro.envs.encoding import fully_connected_edges
 from thesis_repro.models.actions import node_actions
-from thesis_repro.models.mlp import mlp_model_fn, pick
+from thesis_repro.configs import ZEROS
+from thesis_repro.models.mlp import mlp_model_fn
 
 GNN_HIDDEN_LAYERS = 2  # Fig 4.2: two hidden layers per update function
 TRANSITION_FUNCTIONS = ("edge", "node")  # the update functions with an output layer
@@ -48,19 +49,20 @@ def sum_received(edges, receivers, num_nodes):
 class _MessagePassing(snt.AbstractModule):
     """Eq 4.3 and 4.4: `h_ij = f_edge([s_i, s_j])`, `f_node([s_i, a_i, sum_j h_ij])`."""
 
-    def __init__(self, node_dim, num_actions, hidden_size, action_nodes, output_init, name):
+    def __init__(self, node_dim, num_actions, hidden_size, action_nodes, output_init, part,
+                 name):
         super(_MessagePassing, self).__init__(name=name)
         self._num_actions = num_actions
         self._action_nodes = action_nodes
         with self._enter_variable_scope():
             self._edge_block = blocks.EdgeBlock(
                 edge_model_fn=mlp_model_fn(hidden_size, GNN_HIDDEN_LAYERS, hidden_size,
-                                           pick(output_init, "edge")),
+                                           output_init.for_layer("gnn", part, "edge")),
                 use_edges=False, use_receiver_nodes=True, use_sender_nodes=True,
                 use_globals=False)
             self._node_block = blocks.NodeBlock(
                 node_model_fn=mlp_model_fn(hidden_size, GNN_HIDDEN_LAYERS, node_dim,
-                                           pick(output_init, "node")),
+                                           output_init.for_layer("gnn", part, "node")),
                 use_received_edges=True, use_sent_edges=False, use_nodes=True,
                 use_globals=False, received_edges_reducer=sum_received)
 
@@ -93,11 +95,12 @@ class GNNTransition(snt.AbstractModule):
     """`delta_s = T(s, a; theta_GNN)` (Eq 4.3, 4.4); the next state is `s + delta_s`."""
 
     def __init__(self, node_dim, num_actions, hidden_size, action_nodes="agent",
-                 output_init="zeros", name="gnn_transition"):
+                 output_init=ZEROS, name="gnn_transition"):
         super(GNNTransition, self).__init__(name=name)
         with self._enter_variable_scope():
             self._core = _MessagePassing(node_dim, num_actions, hidden_size, action_nodes,
-                                         output_init, name="message_passing")
+                                         output_init, "transition",
+                                         name="message_passing")
 
     def _build(self, states, actions, state_of_row=None):
         """Args: states `[B, N, D]`, actions `[B]` (or `state_of_row`, as
@@ -115,12 +118,12 @@ class GNNReward(snt.AbstractModule):
     updated node `h_agent` (the last node, Fig 4.1b): `f_global([sum h_ij, sum h_i,
     h_agent])`, given to graph_nets' GlobalBlock as the graph's globals.
 
-    `output_init` is one init for every output layer or one per update function
-    (`REWARD_FUNCTIONS`; `mlp.pick`).
+    `output_init` (`configs.OutputInit`) starts the output layer of each update function
+    (`REWARD_FUNCTIONS`).
     """
 
     def __init__(self, node_dim, num_actions, hidden_size, action_nodes="agent",
-                 output_init="zeros", reads="sum", name="gnn_reward"):
+                 output_init=ZEROS, reads="sum", name="gnn_reward"):
         super(GNNReward, self).__init__(name=name)
         if reads not in REWARD_GLOBALS:
             raise ValueError("the GNN reward's f_global reads one of %s, got %r"
@@ -128,10 +131,11 @@ class GNNReward(snt.AbstractModule):
         self._reads = reads
         with self._enter_variable_scope():
             self._core = _MessagePassing(node_dim, num_actions, hidden_size, action_nodes,
-                                         output_init, name="message_passing")
+                                         output_init, "reward",
+                                         name="message_passing")
             self._global_block = blocks.GlobalBlock(
                 global_model_fn=mlp_model_fn(hidden_size, GNN_HIDDEN_LAYERS, 1,
-                                             pick(output_init, "global")),
+                                             output_init.for_layer("gnn", "reward", "global")),
                 use_edges=True, use_nodes=True, use_globals=reads == "sum_and_agent")
 
     def _build(self, states, actions, state_of_row=None):

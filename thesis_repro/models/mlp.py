@@ -43,17 +43,6 @@ def output_initializers(output_init, fan_in):
     return drawn
 
 
-def pick(output_init, key):
-    """The output init below `key`: `output_init` itself if it names one init for every
-    layer beneath (a string), else its entry `key` (a mapping: by model kind, by part
-    'transition' / 'reward', then by update function 'edge' / 'node' / 'global' / 'mlp')."""
-    if isinstance(output_init, str):
-        return output_init
-    if key not in output_init:
-        raise ValueError("the output init names %s but not %r" % (sorted(output_init), key))
-    return output_init[key]
-
-
 class MLP(snt.AbstractModule):
     """`(Linear(H) - ReLU) x (L-1) - Linear(H) - LayerNorm - ReLU - Linear(out)`.
 

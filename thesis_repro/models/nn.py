@@ -2,10 +2,11 @@
 import sonnet as snt
 import tensorflow as tf
 
-from thesis_repro.models.mlp import MLP, pick
+from thesis_repro.configs import ZEROS
+from thesis_repro.models.mlp import MLP
 
 NN_HIDDEN_LAYERS = 4  # Fig 4.3: four hidden layers
-FUNCTIONS = ("mlp",)  # its one output layer, as `mlp.pick` names it
+FUNCTIONS = ("mlp",)  # its one output layer, as `configs.OutputInit.for_layer` names it
 
 
 def _inputs(states, actions, num_actions, state_of_row):
@@ -21,11 +22,11 @@ def _inputs(states, actions, num_actions, state_of_row):
 class NNTransition(snt.AbstractModule):
     """`delta_s = T(s, a; theta_NN)`; the next state is `s + delta_s`."""
 
-    def __init__(self, num_actions, hidden_size, output_init="zeros", name="nn_transition"):
+    def __init__(self, num_actions, hidden_size, output_init=ZEROS, name="nn_transition"):
         super(NNTransition, self).__init__(name=name)
         self._num_actions = num_actions
         self._hidden_size = hidden_size
-        self._output_init = pick(output_init, "mlp")
+        self._output_init = output_init.for_layer("nn", "transition", "mlp")
 
     def _build(self, states, actions, state_of_row=None):
         """Args: states `[B, N, D]`, actions `[B]` (or `state_of_row`, as `_inputs`).
@@ -39,11 +40,11 @@ class NNTransition(snt.AbstractModule):
 class NNReward(snt.AbstractModule):
     """`r = R(s, a; theta_NN)`."""
 
-    def __init__(self, num_actions, hidden_size, output_init="zeros", name="nn_reward"):
+    def __init__(self, num_actions, hidden_size, output_init=ZEROS, name="nn_reward"):
         super(NNReward, self).__init__(name=name)
         self._num_actions = num_actions
         self._hidden_size = hidden_size
-        self._output_init = pick(output_init, "mlp")
+        self._output_init = output_init.for_layer("nn", "reward", "mlp")
 
     def _build(self, states, actions, state_of_row=None):
         """Args: states `[B, N, D]`, actions `[B]` (or `state_of_row`, as `_inputs`).

@@ -8,6 +8,7 @@ import time
 
 import tensorflow as tf
 
+from thesis_repro.configs import ZEROS
 from thesis_repro.models import make_models
 from thesis_repro.models.checkpoints import Checkpointed
 from thesis_repro.models.losses import reward_loss, transition_loss
@@ -30,15 +31,15 @@ class EnvironmentModel(Checkpointed):
       learning_rates: `{'transition': lr, 'reward': lr}` (Table 5.2).
       seed: graph-level TF seed (initial weights).
       action_nodes: where the GNN puts the action (`models.actions.ACTION_NODES`).
-      output_init: how the MLPs' output layers start (`mlp.OUTPUT_INITS`, one for all or
-        by kind, part and update function: `make_models`; Fig 4.2: zeros).
+      output_init: how the MLPs' output layers start (`configs.OutputInit`: one init for
+        all, or one per layer by kind, part and update function; Fig 4.2: zeros).
       maze_size: the side of the mazes whose states it learns, or None for other data; a
         `planning.LearnedWorld` stands in only for a maze of this size.
       reward_reads: what the GNN reward's f_global reads (`gnn.REWARD_GLOBALS`; Eq 4.5).
     """
 
     def __init__(self, kind, n_objects, node_dim, num_actions, hidden_size, learning_rates,
-                 seed, action_nodes="agent", output_init="zeros", maze_size=None,
+                 seed, action_nodes="agent", output_init=ZEROS, maze_size=None,
                  reward_reads="sum"):
         self.kind, self.n_objects, self.node_dim = kind, n_objects, node_dim
         self.maze_size = maze_size

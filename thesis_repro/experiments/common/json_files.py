@@ -64,7 +64,10 @@ def non_finite_key(data, path=()):
 
 
 def to_jsonable(value):
-    """Config dataclasses (and dicts keyed by maze size) as plain JSON data."""
+    """Config dataclasses (and dicts keyed by maze size) as plain JSON data; a record with
+    its own `to_jsonable` (`configs.OutputInit`) as it says."""
+    if hasattr(value, "to_jsonable"):
+        return value.to_jsonable()
     if dataclasses.is_dataclass(value):
         return {f.name: to_jsonable(getattr(value, f.name)) for f in dataclasses.fields(value)}
     if isinstance(value, dict):

@@ -31,7 +31,8 @@ from thesis_repro.experiments.maze_models import StoredModels, setting_name
 EXPERIMENT_ID = "output_init"
 REQUIRES = RECORDS[EXPERIMENT_ID].requires  # the ids whose results it reads
 REGIME = "random"  # the models that plan on unseen mazes (5.2.2's generalisation table)
-OUTPUT_INIT = "truncated_normal"  # instead of Fig 4.2's zeros
+DRAWN = "truncated_normal"  # instead of Fig 4.2's zeros (models.mlp.OUTPUT_INITS)
+OUTPUT_INIT = configs.OutputInit(every=DRAWN)  # every output layer
 MODELS = "models"  # the subfolder that holds the seed's models as a 5.2.1 results folder
 
 
@@ -73,7 +74,7 @@ def run(context):
     config, model_dir = context.config, os.path.join(context.out_dir, MODELS)
     maze_training.make_model_folders(model_dir)
     context.log("output-layer ablation: output layers %s, seed %d, %d worker(s)" % (
-        OUTPUT_INIT, context.seed, context.workers))
+        DRAWN, context.seed, context.workers))
     models = units.run_units(context, model_jobs(context, model_dir))
     stored = StoredModels(folder=model_dir, training=config.models.training)
     planning = units.run_units(context, maze_planning.unseen_jobs(
@@ -84,7 +85,7 @@ def run(context):
         "models": {job.name: models[job]["metrics"] for job in models.jobs},
         "generalisation": maze_planning.generalisation_table(
             [(job, planning[job]) for job in planning.jobs], config.planning)}
-    units.finish(context, metrics, plot, output_init=OUTPUT_INIT)
+    units.finish(context, metrics, plot, output_init=DRAWN)
 
 
 def over_seeds(per_seed, samples, seed):
@@ -99,7 +100,7 @@ def plot(out_dir):
     """summary.md: this seed's generalisation table (5.2.2's numbers of it) and its models'
     5.2.1 scores."""
     metrics = read_json(os.path.join(out_dir, "metrics.json"))
-    lines = ["# Output-layer ablation (output layers %s), one seed" % OUTPUT_INIT, ""]
+    lines = ["# Output-layer ablation (output layers %s), one seed" % DRAWN, ""]
     lines += plots.markdown_table(
         ["pair", "agent"] + list(maze_planning.SUMMARISED_UNSEEN),
         [[pair, agent] + ["%.3g" % read(row) for read in maze_planning.SUMMARISED_UNSEEN.values()]

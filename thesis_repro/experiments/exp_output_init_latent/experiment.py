@@ -45,7 +45,7 @@ class Config:
     planning: latent_planning.Config = dataclasses.field(default_factory=latent_planning.Config)
 
     def for_init(self, label):
-        return configs.with_output_init(self.models, INITS[label])
+        return configs.with_output_init(self.models, configs.OutputInit(every=INITS[label]))
 
 
 with_episode_end = configs.with_episode_end  # the driver's --episode-end, on its planning

@@ -4,15 +4,15 @@ under it. They differ only in what they name (the matched initialisers of `mlp`)
 import dataclasses
 from typing import Optional, Tuple
 
-from thesis_repro.models import KINDS, OUTPUT_LAYERS
+from thesis_repro.configs import OutputInit
+from thesis_repro.models import KINDS, LAYERS
 
 DRAWN, ZERO = "truncated_normal_matched", "zeros_matched"  # mlp.OUTPUT_INITS, same ops
 
 
 def layer_names(kinds=KINDS):
-    """Every output layer of the two kinds, named 'kind/part/function' (OUTPUT_LAYERS)."""
-    return tuple("%s/%s/%s" % (kind, part, function) for kind in kinds
-                 for part, functions in OUTPUT_LAYERS[kind].items() for function in functions)
+    """Every output layer of `kinds`, named 'kind/part/function' (`models.LAYERS`)."""
+    return tuple(layer for layer in LAYERS if layer.split("/")[0] in kinds)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -25,11 +25,9 @@ class Condition:
     agents: Tuple[str, ...] = ()  # the DQNs on the unseen mazes (maze_planning.world)
 
     def output_init(self):
-        """The `{kind: {part: {function: init}}}` of `make_models`, matched ops throughout."""
-        return {kind: {part: {function: DRAWN if "%s/%s/%s" % (kind, part, function)
-                              in self.drawn else ZERO for function in functions}
-                       for part, functions in parts.items()}
-                for kind, parts in OUTPUT_LAYERS.items()}
+        """Its `configs.OutputInit`: the `drawn` layers drawn, every other one zero, by
+        matched ops throughout."""
+        return OutputInit(every=ZERO, layers=tuple((layer, DRAWN) for layer in self.drawn))
 
 
 SWAPS = ("gnn+nn", "nn+gnn")  # <transition kind>+<reward kind>, within one condition
