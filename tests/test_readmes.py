@@ -27,7 +27,7 @@ TYPED = {"README.md", "results/5.2.1/README.md", "results/5.2.2/README.md",
          "results/5.2.3/README.md", "results/5.2.4/README.md", "results/E/README.md",
          "results/E_authors/README.md", "results/benchmarks/README.md",
          "results/episode_end/README.md", "results/output_init_latent/README.md",
-         "results/reward_cause/README.md", "results/seeds/README.md",
+         "results/reward_cause/README.md",
          "results/novel/README.md"}
 
 
