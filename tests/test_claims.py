@@ -327,3 +327,18 @@ def test_the_novel_rules_read_where_the_paired_interval_lies(judge, nn, model_fr
     from thesis_repro.claims import novel
     reading = _novel({"nn": nn, "model_free": model_free}, gnn)
     assert getattr(novel, judge)(reading) == verdict
+
+
+def test_an_imagined_path_enters_a_wall_where_a_point_rounds_to_one():
+    from thesis_repro.claims.sec_6_3 import walls_entered
+    v_star = [[-2.7, -1.9, -2.7], [None, -1.0, None], [-1.0, 0.0, 0.0]]  # (column, row)
+    assert walls_entered([[0.0, 0.0], [1.02, 0.99], [0.4, 1.9]], v_star) == []
+    assert walls_entered([[1.6, 1.3], [2.0, 3.1]], v_star) == [(2, 1), (2, 3)]
+
+
+def test_the_ledger_lists_every_sentence_without_a_row_with_its_reason(ledger_run):
+    page = (ledger_run / "CLAIMS.md").read_text()
+    table = page.split("## Sentences without a row of their own", 1)[1].split("\n## ", 1)[0]
+    assert len(claims.NOT_ROWS) >= 4
+    for sentence in claims.NOT_ROWS:
+        assert sentence.quote in table and sentence.reason in table

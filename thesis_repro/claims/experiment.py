@@ -66,7 +66,8 @@ def plot(out_dir):
     recorded = read_json(os.path.join(out_dir, "metrics.json"))
     quick = read_json(os.path.join(out_dir, "run.json"))["quick"]
     page = ledger.markdown(claims.CLAIMS, recorded["claims"], claims.SECTIONS, quick=quick,
-                           changed=None if quick else (changes.OLD, changes.CHANGED))
+                           changed=None if quick else (changes.OLD, changes.CHANGED),
+                           not_rows=claims.NOT_ROWS)
     with open(os.path.join(out_dir, LEDGER), "w") as handle:
         handle.write(page + "\n" + "\n".join(reruns.markdown(recorded["reruns"])))
     readmes.render_all(os.path.dirname(os.path.abspath(out_dir)), {

@@ -122,8 +122,9 @@ def cell(text):
 
 PREAMBLE = (
     "Written by `python run_experiments.py --experiment claims` (`thesis_repro/claims/`): "
-    "one row per empirical claim of thesis Sec 6.1-6.5 and Ch 7, and of App E's check "
-    "against the C-SWM authors' code. Each number is read "
+    "one row per empirical claim of thesis Sec 6.1-6.5 and Ch 7, of App E's check "
+    "against the C-SWM authors' code, and of App F on the 5x5 mazes; a sentence that is "
+    "not a claim has its reason in the last table. Each number is read "
     "from the stored results by the claim's evidence code, and the verdict follows "
     "from it by the rule in the row. A number over seeds is mean [95% bootstrap "
     "interval of the mean] as the seed summary stored it, or mean (smallest to largest "
@@ -131,7 +132,7 @@ PREAMBLE = (
     "holds. The last column links the README that discusses the claim.")
 
 
-def markdown(claims, recorded, sections, quick=False, changed=None):
+def markdown(claims, recorded, sections, quick=False, changed=None, not_rows=()):
     """CLAIMS.md from `record`'s data: one table per thesis section, then the verdicts
     counted per section.
 
@@ -142,6 +143,7 @@ def markdown(claims, recorded, sections, quick=False, changed=None):
       quick: the ledger of `--quick` runs, whose verdicts test the code, not the thesis.
       changed: `(revision, {claim id: (old rule, its verdict at revision)})` of the rules
         that changed since that revision's ledger (`claims/changes.py`), or None.
+      not_rows: the sentences that have no row, each with its reason (`claims.NotARow`).
     """
     lines = ["# The thesis's claims against the stored results", "", PREAMBLE, ""] + (
         ["**Quick sizes** (`--quick`): these verdicts test the code, not the thesis.", ""]
@@ -151,6 +153,10 @@ def markdown(claims, recorded, sections, quick=False, changed=None):
         lines += _section_table([c for c in claims if c.section == section], recorded)
         lines.append("")
     lines += ["## Verdicts per section", ""] + _verdict_counts(claims, recorded, sections)
+    if not_rows:
+        lines += ["", "## Sentences without a row of their own", ""] + plots.markdown_table(
+            ["section", "the thesis", "why no row"],
+            [[label(n.section), cell('"%s"' % n.quote), cell(n.reason)] for n in not_rows])
     if changed:
         lines += [""] + _rule_changes(claims, recorded, *changed)
     return "\n".join(lines) + "\n"

@@ -5,6 +5,7 @@ from thesis_repro.claims.ledger import (NOT_SUPPORTED, PARTLY, SUPPORTED, Claim,
                                         at_most_partly, by_seeds)
 from thesis_repro.claims.stored import Count
 
+SLOWER = 1.1  # a step 10% slower than the yardstick's is slower than the way it is written
 TITLE = "Learn environment model - fixed maze"
 FIXED = ["fixed_" + layout for layout in src.LAYOUTS]
 
@@ -112,6 +113,42 @@ def optimal_paths(layouts, agents):
     return evidence
 
 
+def gnn_path_differs(stored):
+    """Evidence of Sec 6.1's "the path towards the goal differs for the DQN agent trained
+    using a GNN environment model": on the fixed 3x3 mazes (Fig 6.4, 6.5), the GNN-model
+    DQN's greedy path in the real maze against the true-maze DQN's (seed 1, whose paths
+    the figures' value maps store), both shortest paths."""
+    maps = stored.json(src.MAPS_5_2_2)
+    runs = stored.json(src.RUN_5_2_2)
+    mazes = ["fixed_" + layout for layout in src.LAYOUTS[:2]]
+    differs = Count(sum(maps[m]["gnn"]["real_path"] != maps[m]["true"]["real_path"]
+                        and runs[m]["gnn"]["optimal_path"] and runs[m]["true"]["optimal_path"]
+                        for m in mazes), len(mazes))
+    return Reading(ours="seed 1, fixed 3x3 mazes: %s; the GNN-model DQN walks another shortest "
+                        "path than the true-maze DQN on %s (the cause, randomness, is not "
+                        "tested)" % ("; ".join("%s GNN %d steps, true %d" % (
+                            m, len(maps[m]["gnn"]["real_path"]) - 1,
+                            len(maps[m]["true"]["real_path"]) - 1) for m in mazes),
+                            differs.text("mazes")),
+                   numbers={"%s %s steps" % (m, a): len(maps[m][a]["real_path"]) - 1
+                            for m in mazes for a in ("gnn", "true")}, count=differs)
+
+
+def library_is_slow(stored):
+    """Evidence of "the additional computation time might be due to the Graph Nets library
+    implementation": our Graph Nets GNN's training step against a GNN of the same sizes
+    written directly as batched tensor operations (benchmarks/peers, PyTorch), on CPU."""
+    ratio = stored.value(src.STEP_SPEED, "gnn/ratio_of_medians")
+    rounds = stored.value(src.STEP_SPEED, "gnn/ratio_per_round")
+    slower = Count(sum(r > SLOWER for r in rounds), len(rounds))
+    return Reading(ours="Graph Nets GNN step / yardstick's: %s (median), %s to %s over %d "
+                        "rounds; more than %s in %s (CPU; the thesis's GPU is not compared)" % (
+                            src.g(ratio), src.g(min(rounds)), src.g(max(rounds)), len(rounds),
+                            SLOWER, slower.text("rounds")),
+                   numbers={"ratio": ratio, "lowest": min(rounds), "highest": max(rounds)},
+                   count=slower)
+
+
 def gnn_reward_on_target_5x5(stored):
     stats = [stored.over_seeds(src.SWEEP_5_2_1, "fixed_5x5_%s/gnn/test_reward_on_target" % r)
              for r in ("no_rooms", "2_rooms")]
@@ -175,4 +212,16 @@ CLAIMS = [
           "not supported unless the GNN's `R on target` on the fixed 5x5 mazes is below 0.5; "
           "then supported in the seeds where its DQN walks a shortest path on both",
           gnn_reward_on_target_5x5, reward_problem_and_path, src.README_5_2_2),
+    Claim("6.1i", "6.1", "Fig 6.4b, 6.5b", "the path (blue line) towards the goal differs for "
+          "the DQN agent trained using a GNN environment model", "5.2.2",
+          "supported on the fixed 3x3 mazes where the GNN-model DQN's greedy path in the real "
+          "maze is another shortest path than the true-maze DQN's (seed 1, whose paths are "
+          "stored)",
+          gnn_path_differs, by_seeds, src.README_5_2_2),
+    Claim("6.1j", "6.1", "Sec 6.1 timings", "The additional computation time might be due to "
+          "the Graph Nets library implementation", "benchmarks",
+          "supported in the rounds where our Graph Nets GNN's training step takes more than "
+          "1.1 times that of the same GNN written as batched tensor operations (the PyTorch "
+          "yardstick of benchmarks/peers), on CPU; the thesis's GPU is not compared",
+          library_is_slow, by_seeds, "benchmarks/README.md"),
 ]

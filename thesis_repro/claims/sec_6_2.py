@@ -149,6 +149,34 @@ def nn_bad_with_obstacles(stored):
         count=src.Count(worse, len(rooms[0].per_seed)))
 
 
+SMALL = 1e-3  # 6.2j: a test transition MSE below this is "very small" (a 1000th of a cell^2)
+
+
+def small_test_errors(stored):
+    """Evidence of "the errors tend to get very small for the test error curves" (Fig 6.6,
+    6.8): the seeds in which both models' test transition MSE is below SMALL on every
+    random setting, and on the empty ones alone."""
+    stats = {(l, k): stored.over_seeds(src.SWEEP_5_2_1, random_key(l, k, "test_transition_mse"))
+             for l in src.LAYOUTS for k in src.KINDS}
+    every = src.all_of(list(stats.values()), lambda v: v < SMALL)
+    empty = src.all_of([stats[l, k] for l in src.EMPTY for k in src.KINDS], lambda v: v < SMALL)
+    return Reading(ours="test transition MSE: %s; below %s on every random setting in %s, on "
+                        "the empty ones in %s" % ("; ".join(
+                            "%s %s %s" % (src.NAMES[k], l, s.text(2))
+                            for (l, k), s in stats.items()), src.g(SMALL), every.text(),
+                            empty.text()),
+                   numbers=dict(src.numbers(**{"%s_%s" % key: s for key, s in stats.items()}),
+                                **{"empty seeds": empty.k}), count=every)
+
+
+def small_everywhere_or_empty(reading):
+    """6.2j: supported if small on every random setting in every seed, partly if on the
+    empty ones in every seed, not supported otherwise."""
+    if reading.count.k == reading.count.n:
+        return SUPPORTED
+    return PARTLY if reading.numbers["empty seeds"] == reading.count.n else NOT_SUPPORTED
+
+
 def unseen_success(kinds, pairs):
     """Evidence: 5.2.2's unseen-maze success of `kinds` on `pairs`: the seeds in which every
     one fails (below FAILS) and those in which every one plans (PLANS or more)."""
@@ -222,4 +250,9 @@ CLAIMS = [
           "mazes of both sizes in every seed, not supported if on 95% or more in every seed, "
           "partly otherwise",
           unseen_success(src.KINDS, src.ROOMS), by_planning, src.README_5_2_2),
+    Claim("6.2j", "6.2", "Fig 6.6, 6.8", "the errors tend to get very small for the test error "
+          "curves", "5.2.1",
+          "supported if both models' test transition MSE is below 1e-3 on every random setting "
+          "in every seed, partly if on the empty ones in every seed, not supported otherwise",
+          small_test_errors, small_everywhere_or_empty, src.README_5_2_1),
 ]

@@ -67,6 +67,28 @@ def outside(path, size):
     return max(max(-x, -y, x - (size - 1), y - (size - 1)) for x, y in path) + 0.0
 
 
+def walls_entered(path, v_star):
+    """The points of an imagined path that round to a wall cell or off the grid (`v_star`
+    rows of the maze, None on a wall; a point is (column, row))."""
+    size = len(v_star)
+    cells = [(int(round(x)), int(round(y))) for x, y in path]
+    return [c for c in cells if not (0 <= c[0] < size and 0 <= c[1] < size)
+            or v_star[c[1]][c[0]] is None]
+
+
+def gnn_complies(stored):
+    """Evidence of "the learned GNN environment model complies with the state space" (Fig
+    6.11b, the 3x3 two-room maze): its DQN's imagined greedy path, each point rounded to
+    its cell, enters no wall and stays in the grid (seed 1, whose paths are stored)."""
+    maze = stored.json(src.MAPS_5_2_2)["random_3x3_2_rooms"]
+    wrong = {k: walls_entered(maze[k]["imagined_path"], maze[k]["v_star"]) for k in src.KINDS}
+    return Reading(ours="seed 1, imagined greedy paths on the 3x3 two-room maze: %s" % "; ".join(
+        "%s %d points, %d in a wall or off the grid" % (src.NAMES[k], len(
+            maze[k]["imagined_path"]), len(wrong[k])) for k in src.KINDS),
+        numbers={"%s points in walls" % k: len(w) for k, w in wrong.items()},
+        count=Count(int(not wrong["gnn"]), 1))
+
+
 def nn_drifts(stored):
     maps = stored.json(src.MAPS_5_2_2)
     drift = {layout: outside(maps["random_" + layout]["nn"]["imagined_path"],
@@ -152,4 +174,9 @@ CLAIMS = [
           "largest value off the target is at most -1 + 0.1 (seed 1): the claim is a bound, "
           "reached where the DQN reaches the target",
           gnn_values_at_minus_one, by_seeds, src.README_5_2_2),
+    Claim("6.3j", "6.3", "Fig 6.11b", "For the 3x3 maze with obstacles, the learned GNN "
+          "environment model complies with the state space of the environment", "5.2.2",
+          "supported if the GNN-model DQN's imagined greedy path on the 3x3 two-room maze "
+          "enters no wall cell and stays in the grid (seed 1, whose paths are stored)",
+          gnn_complies, by_seeds, src.README_5_2_2),
 ]

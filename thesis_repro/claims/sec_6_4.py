@@ -173,6 +173,36 @@ def _masks(stored, seed, kind):
     return dict(masks=arrays["example_masks"], image=arrays["example_image"])
 
 
+def buffer_on_the_grid(stored):
+    """Evidence of "The replay buffer contains 3325 samples and all map to one of the 25
+    positions" (Fig 6.20a): the seeds in which the NN maps the 25 cells to 25 distinct
+    latent points; the buffers' sizes beside (Table 5.4's 100 random episodes)."""
+    samples = stored.json("5.2.3/run.json")["samples"]
+    train = {unit.split("/")[0][len("seed_"):]: n["train"] for unit, n in samples.items()
+             if unit.endswith("/nn")}
+    points = stored.units(src.RUN_5_2_3, "nn", "distinct_latent_points")
+    count = points.count(lambda v: v == CELLS)
+    return Reading(ours="NN: %s distinct latent points of the 25 cells, 25 in %s; training "
+                        "buffers of %d to %d samples (the thesis's 3325)" % (
+                            points.text(3), count.text(), min(train.values()),
+                            max(train.values())),
+                   numbers=dict(src.numbers(points=points),
+                                **{"seed %s samples" % s: n for s, n in train.items()}),
+                   count=count)
+
+
+def both_slots_on_the_grid(stored):
+    """Evidence of "In both figures a clear grid structure is observed" (Fig 6.20a, b): the
+    seeds in which each of the NN's two slots maps affinely onto the agent's cell with
+    R^2 of FIT or more."""
+    fits = per_seed(stored.json(src.RUN_5_2_3), "nn", lambda u: min(u["agent_cell_affine_r2"]))
+    stat = seed_stat(fits)
+    count = stat.count(lambda v: v >= FIT)
+    return Reading(ours="NN: the lower of its two slots' affine R^2 to the agent's cell %s; %s "
+                        "or more in %s" % (stat.text(2), FIT, count.text()),
+                   numbers=src.numbers(lower_r2=stat), count=count)
+
+
 def pca_grid(stored):
     """Fig 6.22: per NN seed, the two principal components' share of the variance and the
     R^2 of the best affine map from them to the agent's cell."""
@@ -246,4 +276,14 @@ CLAIMS = [
           "supported in the seeds where the NN's first two principal components hold 90% of "
           "the variance and map affinely onto the agent's cell with R^2 of 0.95 or more",
           pca_grid, by_seeds, src.README_5_2_3),
+    Claim("6.4l", "6.4.2", "Fig 6.20a", "The replay buffer contains 3325 samples and all map "
+          "to one of the 25 positions the agent can take", "5.2.3",
+          "supported in the seeds where the NN maps the 25 cells to 25 distinct latent "
+          "points; the buffer's size is the data's (our 100 episodes hold more), not judged",
+          buffer_on_the_grid, by_seeds, src.README_5_2_3),
+    Claim("6.4m", "6.4.2", "Fig 6.20a, b", "In both figures a clear grid structure is "
+          "observed", "5.2.3",
+          "supported in the seeds where both NN slots map affinely onto the agent's cell with "
+          "R^2 of 0.95 or more",
+          both_slots_on_the_grid, by_seeds, src.README_5_2_3),
 ]

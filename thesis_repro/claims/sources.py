@@ -19,6 +19,7 @@ REWARD_HISTORIES_5_2_4 = "episode_end/reward/5.2.4/histories.json"
 OUTPUT_INIT_LATENT = "output_init_latent/metrics.json"  # the pixel half, both inits
 REWARD_CAUSE = "reward_cause/metrics.json"  # five seeds inside
 EPOCH_SPEED = "benchmarks/epoch_speed.json"
+STEP_SPEED = "benchmarks/step_speed.json"  # our steps beside PyTorch yardsticks
 NOVEL = "novel/metrics.json"  # five seeds inside, `per_seed` as a sweep's summary
 
 KINDS = ("gnn", "nn")
