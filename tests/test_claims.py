@@ -342,3 +342,18 @@ def test_the_ledger_lists_every_sentence_without_a_row_with_its_reason(ledger_ru
     assert len(claims.NOT_ROWS) >= 4
     for sentence in claims.NOT_ROWS:
         assert sentence.quote in table and sentence.reason in table
+
+
+@pytest.mark.parametrize("gaps, verdict", [
+    ([(0.1, 0.3), (0.2, 0.4)], ledger.SUPPORTED),  # (interval's low end, mean) per gap
+    ([(0.1, 0.3), (-0.1, 0.2)], ledger.PARTLY),
+    ([(-0.2, 0.1), (-0.1, 0.2)], ledger.PARTLY),
+    ([(0.1, 0.3), (-0.4, -0.1)], ledger.NOT_SUPPORTED)])
+def test_a_comparison_of_the_two_models_reads_the_paired_interval(gaps, verdict):
+    numbers = {}
+    for i, (low, mean) in enumerate(gaps):
+        numbers.update({"%smaze_%d ci low" % (ledger.GAP, i): low,
+                        "%smaze_%d mean" % (ledger.GAP, i): mean,
+                        "%smaze_%d ci high" % (ledger.GAP, i): mean + 0.2})
+    reading = ledger.Reading(ours="", numbers=numbers, count=Count(5, 5))  # 5 of 5 ahead
+    assert ledger.by_paired_interval(reading) == verdict

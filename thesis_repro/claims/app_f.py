@@ -1,7 +1,7 @@
 """App F: the GNN reward model on the fixed 5x5 mazes (5.2.1's seed sweep), and why it
 fails (the reward-cause study, results/reward_cause)."""
 from thesis_repro.claims import sources as src
-from thesis_repro.claims.ledger import Claim, Reading, by_seeds
+from thesis_repro.claims.ledger import GAP, Claim, Reading, by_paired_interval, by_seeds
 from thesis_repro.claims.stored import Count, MissingEvidence
 
 TITLE = "Environment model results 5x5 mazes (Appendix F)"
@@ -9,17 +9,24 @@ FIXED_5X5 = ("fixed_5x5_no_rooms", "fixed_5x5_2_rooms")  # the figures App F sho
 
 
 def gnn_reward_worse(stored):
-    """Evidence: the seeds in which the GNN's test reward MSE is above the NN's on both
-    fixed 5x5 mazes."""
+    """Evidence: the paired gap GNN - NN of the test reward MSE on both fixed 5x5 mazes
+    (`by_paired_interval`), and the seeds in which the GNN's is above on both."""
     mse = {(l, k): stored.over_seeds(src.SWEEP_5_2_1, "%s/%s/test_reward_mse" % (l, k))
            for l in FIXED_5X5 for k in src.KINDS}
-    seeds = src.common_seeds(list(mse.values()))
-    worse = Count(sum(all(mse[l, "gnn"].per_seed[s] > mse[l, "nn"].per_seed[s] for l in FIXED_5X5)
-                      for s in seeds), len(seeds))
-    return Reading(ours="test reward MSE, GNN vs NN: %s; the GNN's above on both in %s" % (
-        "; ".join("%s %s vs %s" % (l, mse[l, "gnn"].text(2), mse[l, "nn"].text(2))
-                  for l in FIXED_5X5), worse.text()),
-        numbers=src.numbers(**{"%s_%s" % key: s for key, s in mse.items()}), count=worse)
+    bootstrap = stored.json(src.SWEEP_5_2_1)["bootstrap"]
+    gaps = {l: src.paired_gap(mse[l, "gnn"], mse[l, "nn"], bootstrap) for l in FIXED_5X5}
+    seeds = src.common_seeds(list(gaps.values()))
+    worse = Count(sum(all(gaps[l].per_seed[s] > 0 for l in FIXED_5X5) for s in seeds),
+                  len(seeds))
+    return Reading(ours="test reward MSE, GNN vs NN: %s; paired gap GNN - NN %s; the GNN's above "
+                        "on both in %s" % (
+                            "; ".join("%s %s vs %s" % (l, mse[l, "gnn"].text(2),
+                                                       mse[l, "nn"].text(2)) for l in FIXED_5X5),
+                            "; ".join("%s %s" % (l, gaps[l].text(2)) for l in FIXED_5X5),
+                            worse.text()),
+                   numbers=dict(src.numbers(**{"%s_%s" % key: s for key, s in mse.items()}),
+                                **src.numbers(**{GAP + l: g for l, g in gaps.items()})),
+                   count=worse)
 
 
 def _target_rates(stored, condition, kind):
@@ -60,9 +67,10 @@ def reading_the_agent_helps(stored):
 CLAIMS = [
     Claim("Fa", "F", "App F, Fig F.3, F.4", "the reward model implemented using a GNN is "
           "performing worse", "5.2.1",
-          "supported in the seeds where the GNN's test reward MSE is above the NN's on both "
-          "fixed 5x5 mazes",
-          gnn_reward_worse, by_seeds, src.README_5_2_1),
+          "supported if the 95% interval of the paired gap over seeds of the test reward MSE "
+          "(GNN - NN) lies above 0 on both fixed 5x5 mazes, partly if only its means do, not "
+          "supported otherwise",
+          gnn_reward_worse, by_paired_interval, src.README_5_2_1),
     Claim("Fb", "F", "App F", "due to the aggregation function in the GNN and the "
           "unstructured ordering of the nodes, it might not distinguish between bumping into "
           "an obstacle or a target position", "reward_cause",

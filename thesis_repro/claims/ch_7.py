@@ -3,8 +3,8 @@ the claims of Ch 6 they rest on, and the main conclusion."""
 from thesis_repro.claims import novel, sec_6_1, sec_6_2, sec_6_3, sec_6_4, sec_6_5
 from thesis_repro.claims import sources as src
 from thesis_repro.claims.ledger import (FAILING, FAILS, NOT_SUPPORTED, PARTLY, PLANNING,
-                                        PLANS, SUPPORTED, Claim, Reading, by_planning,
-                                        by_seeds)
+                                        PLANS, SUPPORTED, Claim, Reading, by_paired_interval,
+                                        by_planning, by_seeds)
 from thesis_repro.claims.stored import Count, MissingEvidence, Stat, lookup
 
 TITLE = "Answering the research questions"
@@ -125,9 +125,10 @@ CLAIMS = [
           walls_and_drift, by_seeds, src.README_5_2_2),
     Claim("7d", "7.1", "RQ1", "The GNN transition model does a better job at generalizing to "
           "unseen maze configurations", "5.2.1",
-          "supported in the seeds where the GNN predicts a larger share of the moves of both "
-          "unseen Fig 5.5 two-room mazes correctly than the NN",
-          sec_6_2.gnn_ahead(src.ROOMS, "maze_transition_exact_rate", False), by_seeds,
+          "supported if the 95% interval of the paired gap over seeds (GNN - NN) of the share of "
+          "moves predicted correctly lies above 0 on both unseen Fig 5.5 two-room mazes, partly if "
+          "only its means do, not supported otherwise",
+          sec_6_2.gnn_ahead(src.ROOMS, "maze_transition_exact_rate", False), by_paired_interval,
           src.README_5_2_1),
     Claim("7e", "7.1", "RQ1", "when the environment is larger, the GNN environment model is not "
           "accurate enough to generalize to unseen maze configurations", "5.2.2",
@@ -142,9 +143,10 @@ CLAIMS = [
           reward_is_the_cause, by_seeds, src.README_REWARD_CAUSE),
     Claim("7g", "7.1", "RQ1", "the GNN showed to perform better as a transition model than the "
           "NN transition model", "5.2.1",
-          "supported in the seeds where the GNN's test transition MSE is below the NN's on both "
-          "random two-room settings",
-          sec_6_2.gnn_ahead(src.ROOMS, "test_transition_mse", True), by_seeds,
+          "supported if the 95% interval of the paired gap over seeds of the test transition "
+          "MSE (NN - GNN: positive where the GNN's is lower) lies above 0 on both random two-room "
+          "settings, partly if only its means do, not supported otherwise",
+          sec_6_2.gnn_ahead(src.ROOMS, "test_transition_mse", True), by_paired_interval,
           src.README_5_2_1),
     Claim("7h", "7.1", "RQ1", "the GNN reward model is not suited to learn a sparse reward "
           "function", "5.2.1, output_init",

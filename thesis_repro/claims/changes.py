@@ -6,7 +6,9 @@ between is partly: 6.2i, 6.3e, 7b, 7e, 7i); "especially" and "when obstacles" co
 with the empty mazes (6.2e, 6.2g); a cause the numbers cannot separate is partly at most
 (6.1d); a half that cannot fail is dropped (6.5f); a rule that left out its test or the
 thesis's figure takes it in (6.5a: 6.4k's affine R^2; 6.3i: Fig 6.13's maze, read as the
-bound it states); the thesis's "1" read as the bound it is on Eq 5.2's scale (6.5e)."""
+bound it states); the thesis's "1" read as the bound it is on Eq 5.2's scale (6.5e); a
+comparison of the GNN with the NN decided by the paired gap over seeds and its bootstrap
+interval, not by counting seeds that rounding can flip (6.2a, 6.2b, 6.2d, 6.3g, 7d, 7g)."""
 
 OLD = "52c5a39"  # the revision whose ledger the old verdicts are read from
 CHANGED = {  # claim id -> (its old rule, the verdict it gave at OLD)
@@ -14,6 +16,18 @@ CHANGED = {  # claim id -> (its old rule, the verdict it gave at OLD)
         "supported in the seeds where both models' test transition MSE on random 3x3 two-room"
         " mazes stays at 1e-3 or above (the fixed mazes reach 1e-6 and below); that the "
         "outliers are the cause is not separable",
+        "supported"),
+    "6.2a": (
+        "supported in the seeds where the GNN's test transition MSE is below the NN's on both"
+        " random two-room settings",
+        "supported"),
+    "6.2b": (
+        "supported in the seeds where the GNN's test transition MSE is below the NN's on both"
+        " random no-room settings",
+        "partly"),
+    "6.2d": (
+        "supported in the seeds where a larger share of the GNN's test transitions than of "
+        "the NN's rounds to the true next state, on both random two-room settings",
         "supported"),
     "6.2e": (
         "supported in the seeds where the GNN mispredicts a move of the unseen Fig 5.5 two-"
@@ -31,6 +45,10 @@ CHANGED = {  # claim id -> (its old rule, the verdict it gave at OLD)
         "supported in the seeds where the NN-model DQN succeeds on fewer than 95% of the "
         "unseen two-room mazes of both sizes",
         "supported"),
+    "6.3g": (
+        "supported in the seeds where the GNN predicts a larger share of the moves of both "
+        "unseen Fig 5.5 two-room mazes correctly than the NN",
+        "partly"),
     "6.3i": (
         "supported on the Fig 5.5 mazes where the GNN-model DQN reaches the target and its "
         "largest value off the target is within 0.1 of -1 (seed 1)",
@@ -51,10 +69,18 @@ CHANGED = {  # claim id -> (its old rule, the verdict it gave at OLD)
         "supported if the NN-model DQN succeeds on fewer than 95% of the unseen mazes of "
         "every pair in every seed; partly if only of the two-room pairs",
         "partly"),
+    "7d": (
+        "supported in the seeds where the GNN predicts a larger share of the moves of both "
+        "unseen Fig 5.5 two-room mazes correctly than the NN",
+        "partly"),
     "7e": (
         "supported in the seeds where the GNN model succeeds on fewer than 95% of the unseen "
         "5x5 two-room mazes and not on more than of the 3x3 ones",
         "partly"),
+    "7g": (
+        "supported in the seeds where the GNN's test transition MSE is below the NN's on both"
+        " random two-room settings",
+        "supported"),
     "7i": (
         "supported in the seeds where the NN-model DQN walks a shortest path on all four "
         "fixed mazes and succeeds on fewer than 95% of the unseen two-room mazes of both "

@@ -74,6 +74,22 @@ def by_seeds(reading):
     return SUPPORTED if count.k == count.n else NOT_SUPPORTED if count.k == 0 else PARTLY
 
 
+GAP = "gap "  # the names of a Reading's paired gaps begin so (`by_paired_interval`)
+
+
+def by_paired_interval(reading):
+    """A comparison of two models over seeds: supported where the 95% interval of every
+    paired gap (`GAP ...`, the claimed direction positive) lies above 0, partly where every
+    gap's mean does, not supported otherwise. The seeds counted beside are for the reader."""
+    names = [n[:-len(" ci low")] for n in reading.numbers
+             if n.startswith(GAP) and n.endswith(" ci low")]
+    if not names:
+        raise ValueError("by_paired_interval: the reading has no paired gap")
+    if all(reading.numbers[n + " ci low"] > 0 for n in names):
+        return SUPPORTED
+    return PARTLY if all(reading.numbers[n + " mean"] > 0 for n in names) else NOT_SUPPORTED
+
+
 def at_most_partly(reading):
     """`by_seeds` for a causal claim whose cause the numbers cannot separate: partly where
     what it explains holds, never more."""
@@ -124,12 +140,14 @@ PREAMBLE = (
     "Written by `python run_experiments.py --experiment claims` (`thesis_repro/claims/`): "
     "one row per empirical claim of thesis Sec 6.1-6.5 and Ch 7, of App E's check "
     "against the C-SWM authors' code, and of App F on the 5x5 mazes; a sentence that is "
-    "not a claim has its reason in the last table. Each number is read "
+    "not a claim has its reason in a table of its own. Each number is read "
     "from the stored results by the claim's evidence code, and the verdict follows "
     "from it by the rule in the row. A number over seeds is mean [95% bootstrap "
     "interval of the mean] as the seed summary stored it, or mean (smallest to largest "
     "seed); \"k of n\" counts the seeds (or models, curves, mazes) in which the rule "
-    "holds. The last column links the README that discusses the claim.")
+    "holds. A comparison of the GNN with the NN is decided by the paired gap over seeds "
+    "and its bootstrap interval, its \"k of n\" printed for the reader only. The last "
+    "column links the README that discusses the claim.")
 
 
 def markdown(claims, recorded, sections, quick=False, changed=None, not_rows=()):

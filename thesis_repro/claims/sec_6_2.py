@@ -1,8 +1,9 @@
 """Sec 6.2: the environment models on random mazes (5.2.1's random-maze settings and the
 unseen Fig 5.5 mazes)."""
 from thesis_repro.claims import sources as src
-from thesis_repro.claims.ledger import (FAILING, FAILS, NOT_SUPPORTED, PARTLY, PLANNING, PLANS,
-                                        SUPPORTED, Claim, Reading, by_planning, by_seeds)
+from thesis_repro.claims.ledger import (FAILING, FAILS, GAP, NOT_SUPPORTED, PARTLY, PLANNING,
+                                        PLANS, SUPPORTED, Claim, Reading, by_paired_interval,
+                                        by_planning, by_seeds)
 
 TITLE = "Learn environment model - random maze"
 
@@ -12,25 +13,32 @@ def random_key(layout, kind, number):
 
 
 def gnn_ahead(layouts, number, lower_is_better):
-    """Evidence: the GNN's `number` beats the NN's in a seed on every one of `layouts`."""
+    """Evidence: the GNN's `number` against the NN's on every one of `layouts`: the paired
+    gap over seeds (positive where the GNN is ahead) with its bootstrap interval, which
+    `by_paired_interval` judges, and the seeds in which the GNN is ahead on all of them."""
     def evidence(stored):
         stats = {(layout, kind): stored.over_seeds(src.SWEEP_5_2_1,
                                                    random_key(layout, kind, number))
                  for layout in layouts for kind in src.KINDS}
-        seeds = sorted(stats[layouts[0], "gnn"].per_seed)
-        better = (lambda a, b: a < b) if lower_is_better else (lambda a, b: a > b)
-        ahead = sum(all(better(stats[l, "gnn"].per_seed[s], stats[l, "nn"].per_seed[s])
-                        for l in layouts) for s in seeds)
+        bootstrap = stored.json(src.SWEEP_5_2_1)["bootstrap"]
+        gaps = {l: src.paired_gap(*((stats[l, "nn"], stats[l, "gnn"]) if lower_is_better
+                                    else (stats[l, "gnn"], stats[l, "nn"])), bootstrap)
+                for l in layouts}
+        seeds = src.common_seeds(list(gaps.values()))
+        ahead = sum(all(gaps[l].per_seed[s] > 0 for l in layouts) for s in seeds)
         seed_one = {key: src.seed_one_5_2_1(stored, random_key(key[0], key[1], number))
                     for key in stats}
         return Reading(
-            ours="%s, GNN vs NN: seed 1 %s; the sweep %s; GNN ahead on every one in %d of %d "
-                 "seeds" % (number, "; ".join("%s %s vs %s" % (
-                     l, src.g(seed_one[l, "gnn"], 2), src.g(seed_one[l, "nn"], 2))
-                     for l in layouts), "; ".join("%s %s vs %s" % (
-                         l, stats[l, "gnn"].text(), stats[l, "nn"].text()) for l in layouts),
-                     ahead, len(seeds)),
+            ours="%s, GNN vs NN: seed 1 %s; the sweep %s; paired gap, GNN ahead positive: %s; "
+                 "GNN ahead on every one in %d of %d seeds" % (number, "; ".join(
+                     "%s %s vs %s" % (l, src.g(seed_one[l, "gnn"], 2),
+                                      src.g(seed_one[l, "nn"], 2)) for l in layouts),
+                     "; ".join("%s %s vs %s" % (l, stats[l, "gnn"].text(),
+                                                stats[l, "nn"].text()) for l in layouts),
+                     "; ".join("%s %s" % (l, gaps[l].text()) for l in layouts), ahead,
+                     len(seeds)),
             numbers=dict(src.numbers(**{"%s_%s" % key: s for key, s in stats.items()}),
+                         **src.numbers(**{GAP + l: g for l, g in gaps.items()}),
                          **{"seed 1 %s %s" % key: v for key, v in seed_one.items()}),
             count=src.Count(ahead, len(seeds)))
     return evidence
@@ -200,15 +208,17 @@ def unseen_success(kinds, pairs):
 CLAIMS = [
     Claim("6.2a", "6.2", "Fig 6.6, 6.8",
           "the transition model implemented using GNN is best performing", "5.2.1",
-          "supported in the seeds where the GNN's test transition MSE is below the NN's on "
-          "both random two-room settings",
-          gnn_ahead(src.ROOMS, "test_transition_mse", True), by_seeds, src.README_5_2_1),
+          "supported if the 95% interval of the paired gap over seeds of the test transition "
+          "MSE (NN - GNN: positive where the GNN's is lower) lies above 0 on both random two-room "
+          "settings, partly if only its means do, not supported otherwise",
+          gnn_ahead(src.ROOMS, "test_transition_mse", True), by_paired_interval, src.README_5_2_1),
     Claim("6.2b", "6.2", "Fig 6.6, 6.8",
           "the transition model implemented using GNN is best performing (without "
           "obstacles)", "5.2.1",
-          "supported in the seeds where the GNN's test transition MSE is below the NN's on "
-          "both random no-room settings",
-          gnn_ahead(src.EMPTY, "test_transition_mse", True), by_seeds, src.README_5_2_1),
+          "supported if the 95% interval of the paired gap over seeds of the test transition "
+          "MSE (NN - GNN: positive where the GNN's is lower) lies above 0 on both random no-room "
+          "settings, partly if only its means do, not supported otherwise",
+          gnn_ahead(src.EMPTY, "test_transition_mse", True), by_paired_interval, src.README_5_2_1),
     Claim("6.2c", "6.2", "Fig 6.6, 6.8", "the reward function for the GNN is worst because "
           "it learns to map everything to the most seen reward, i.e. -1", "5.2.1",
           "supported in the seeds where the GNN predicts the terminal reward for none of the "
@@ -216,9 +226,10 @@ CLAIMS = [
           gnn_reward_constant, by_seeds, src.README_5_2_1),
     Claim("6.2d", "6.2", "Fig 6.7, 6.9", "the GNN predicts the state better compared to the "
           "NN", "5.2.1",
-          "supported in the seeds where a larger share of the GNN's test transitions than "
-          "of the NN's rounds to the true next state, on both random two-room settings",
-          gnn_ahead(src.ROOMS, "test_transition_exact_rate", False), by_seeds,
+          "supported if the 95% interval of the paired gap over seeds (GNN - NN) of the share of "
+          "test transitions rounding to the true next state lies above 0 on both random two-room "
+          "settings, partly if only its means do, not supported otherwise",
+          gnn_ahead(src.ROOMS, "test_transition_exact_rate", False), by_paired_interval,
           src.README_5_2_1),
     Claim("6.2e", "6.2", "Fig 6.7, 6.9, F.5", "GNN state predictions are not perfect either. "
           "Especially in the case when the maze has obstacles", "5.2.1",

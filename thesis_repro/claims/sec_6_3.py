@@ -1,7 +1,8 @@
 """Sec 6.3 (and App F): DQNs that plan in the random-maze models, on the Fig 5.5 mazes and
 on unseen ones (5.2.2)."""
 from thesis_repro.claims import sources as src
-from thesis_repro.claims.ledger import Claim, Reading, by_planning, by_seeds
+from thesis_repro.claims.ledger import (Claim, Reading, by_paired_interval, by_planning,
+                                        by_seeds)
 from thesis_repro.claims.sec_6_2 import gnn_ahead, unseen_success
 from thesis_repro.claims.stored import Count
 from thesis_repro.planning.evaluation import off_target_values
@@ -156,9 +157,10 @@ CLAIMS = [
           nn_drifts, by_seeds, src.README_5_2_2),
     Claim("6.3g", "6.3", "Sec 6.3", "The GNN does the job a bit better as a transition model",
           "5.2.1",
-          "supported in the seeds where the GNN predicts a larger share of the moves of both "
-          "unseen Fig 5.5 two-room mazes correctly than the NN",
-          gnn_ahead(src.ROOMS, "maze_transition_exact_rate", False), by_seeds,
+          "supported if the 95% interval of the paired gap over seeds (GNN - NN) of the share of "
+          "moves predicted correctly lies above 0 on both unseen Fig 5.5 two-room mazes, partly if "
+          "only its means do, not supported otherwise",
+          gnn_ahead(src.ROOMS, "maze_transition_exact_rate", False), by_paired_interval,
           src.README_5_2_1),
     Claim("6.3h", "6.3", "Fig 6.13b", "due to its poor reward model, it does not learn the "
           "correct value ... Hence it is not able to learn a good policy", "5.2.2",

@@ -1,4 +1,5 @@
 """The stored files the claims read, and the readings several sections share."""
+from thesis_repro import statistics
 from thesis_repro.claims.stored import Count, Stat
 
 SWEEP_5_2_1 = "seeds/summary_5.2.1.json"  # 5.2.1 over seeds 1-5 (the seed sweep)
@@ -115,6 +116,16 @@ def pairwise(first, second, holds):
     seeds = common_seeds([first, second])
     return Count(sum(bool(holds(first.per_seed[s], second.per_seed[s])) for s in seeds),
                  len(seeds))
+
+
+def paired_gap(ahead, behind, bootstrap):
+    """`ahead - behind` seed by seed (over the seeds both have), as a `Stat` with the 95%
+    bootstrap interval of its mean (`bootstrap`: a summary's `{'samples', 'seed'}`)."""
+    seeds = common_seeds([ahead, behind])
+    gaps = {s: ahead.per_seed[s] - behind.per_seed[s] for s in seeds}
+    interval = statistics.bootstrap_interval([gaps[s] for s in seeds], bootstrap["samples"],
+                                             bootstrap["seed"])
+    return Stat(per_seed=gaps, mean=interval["mean"], interval=tuple(interval["ci95"]))
 
 
 def numbers(**stats):
