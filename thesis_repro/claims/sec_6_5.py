@@ -16,11 +16,11 @@ def optimal_policy(kinds):
     """Evidence: from (0, 0) and from every start cell the greedy policy of each of
     `kinds`' latent DQNs walks a shortest path (and, beside it, the same under `reward`)."""
     def evidence(stored):
-        start = {k: stored.over_seeds(src.RUN_5_2_4, k + "/optimal_path") for k in kinds}
-        every = {k: stored.over_seeds(src.RUN_5_2_4, k + "/every_start_optimal_path_rate",
-                                      "every_start/optimal_path_rate") for k in kinds}
-        old = {k: stored.over_seeds(src.REWARD_5_2_4, k + "/every_start_success_rate",
-                                    "every_start/success_rate") for k in kinds}
+        start = {k: src.planned(stored, src.RUN_5_2_4, k, "optimal_path") for k in kinds}
+        every = {k: src.planned(stored, src.RUN_5_2_4, k, "every_start_optimal_path_rate")
+                 for k in kinds}
+        old = {k: src.planned(stored, src.REWARD_5_2_4, k, "every_start_success_rate")
+               for k in kinds}
         count = src.all_of(list(start.values()) + list(every.values()), lambda v: v == 1.0)
         return Reading(
             ours="%s; shortest path from (0, 0) and from all 24 starts in %s" % (
@@ -37,16 +37,14 @@ def optimal_policy(kinds):
 
 def offset(stored):
     signed = stored.units(src.RUN_5_2_4, "gnn", "return_gap/mean")
-    size = stored.over_seeds(src.RUN_5_2_4, "gnn/return_gap_mean_absolute",
-                             "return_gap/mean_absolute")
+    size = src.planned(stored, src.RUN_5_2_4, "gnn", "return_gap_mean_absolute")
     constant = stored.units(src.RUN_5_2_4, "gnn", "reward_model/predicted_max")
     spread = stored.units(src.RUN_5_2_4, "gnn", lambda u: u["reward_model"]["predicted_max"]
                           - u["reward_model"]["predicted_min"])
     best = seed_stat(per_seed(stored.json(src.HISTORIES_5_2_4), "gnn",
                               lambda h: max(h["returns"])))
     optimal = stored.json(src.RUN_5_2_4)["seed_1/gnn"]["optimal_return"]  # Eq 5.2 from (0, 0)
-    old = stored.over_seeds(src.REWARD_5_2_4, "gnn/return_gap_mean_absolute",
-                            "return_gap/mean_absolute")
+    old = src.planned(stored, src.REWARD_5_2_4, "gnn", "return_gap_mean_absolute")
     old_returns = stored.json(src.REWARD_HISTORIES_5_2_4)["seed_1/gnn"]["returns"]
     count = src.pairwise(signed, size,
                          lambda s, a: abs(s) >= ONE_SIGN * a and a >= OFFSET)
@@ -85,9 +83,9 @@ def some_spike(reading):
 
 
 def decent_values(stored):
-    error = stored.over_seeds(src.RUN_5_2_4, "nn/value_mae")
+    error = src.planned(stored, src.RUN_5_2_4, "nn", "value_mae")
     mse = stored.units(src.RUN_5_2_4, "nn", "reward_model/mse")
-    old = stored.over_seeds(src.REWARD_5_2_4, "nn/value_mae")
+    old = src.planned(stored, src.REWARD_5_2_4, "nn", "value_mae")
     count = error.count(lambda e: e < DECENT)
     return Reading(ours="NN: mean |max_a Q - V*| %s (`reward`: %s); reward MSE over every (cell, "
                         "action) %s (its error, shown); values within 0.5 in %s" % (
@@ -99,9 +97,9 @@ def decent_values(stored):
 def relative_values_kept(stored):
     """Sec 6.5.1: a constant offset keeps the relative values, so the greedy policy stays
     optimal while the values are off."""
-    greedy = stored.over_seeds(src.RUN_5_2_4, "gnn/greedy_optimal_share")
-    error = stored.over_seeds(src.RUN_5_2_4, "gnn/value_mae")
-    old = stored.over_seeds(src.REWARD_5_2_4, "gnn/value_mae")
+    greedy = src.planned(stored, src.RUN_5_2_4, "gnn", "greedy_optimal_share")
+    error = src.planned(stored, src.RUN_5_2_4, "gnn", "value_mae")
+    old = src.planned(stored, src.REWARD_5_2_4, "gnn", "value_mae")
     maps = stored.json(src.MAPS_5_2_4)["seed_1/gnn"]
     values = off_target_values(maps)  # the goal's own value left out
     v_star = [v for row in maps["v_star"] for v in row if v is not None]

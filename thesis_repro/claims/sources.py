@@ -1,5 +1,6 @@
 """The stored files the claims read, and the readings several sections share."""
 from thesis_repro import statistics
+from thesis_repro.experiments import latent_planning, maze_training
 from thesis_repro.claims.stored import Count, Stat
 
 SWEEP_5_2_1 = "seeds/summary_5.2.1.json"  # 5.2.1 over seeds 1-5 (the seed sweep)
@@ -37,21 +38,20 @@ README_REWARD_CAUSE = "reward_cause/README.md#the-thesiss-claims-against-these-n
 README_NOVEL = "novel/README.md#the-verdict-rules-fixed-before-the-thesis-setting-run"
 
 
-# A number of the seed summary of 5.2.1 -> where the seed-1 run's metrics.json holds it.
-RUN_KEYS_5_2_1 = {
-    "test_transition_mse": "test_set/transition/mse",
-    "test_reward_mse": "test_set/reward/mse",
-    "test_transition_exact_rate": "test_set/transition/exact_rate",
-    "test_reward_exact_rate": "test_set/reward/exact_rate",
-    "test_reward_on_target": "test_set/reward/target_exact_rate",
-    "maze_transition_exact_rate": "fig_5_5_maze/transition/exact_rate"}
-
-
 def seed_one_5_2_1(stored, key):
     """The seed-1 run's value (`results/5.2.1`, the run the figures show) of a number that
-    the seed summary names `setting/kind/number`."""
+    the seed summary names `setting/kind/number` (where the run holds it:
+    `maze_training.SUMMARISED_KEYS`)."""
     setting, kind, number = key.split("/")
-    return stored.value(RUN_5_2_1, "%s/%s/%s" % (setting, kind, RUN_KEYS_5_2_1[number]))
+    return stored.value(RUN_5_2_1, "%s/%s/%s" % (setting, kind,
+                                                  maze_training.SUMMARISED_KEYS[number]))
+
+
+def planned(stored, name, kind, number):
+    """A 5.2.4 number over its five seeds (a `Stat`): `number` of its `over_seeds`, read in
+    each unit where `latent_planning.SUMMARISED_KEYS` says the unit holds it."""
+    return stored.over_seeds(name, "%s/%s" % (kind, number),
+                             latent_planning.SUMMARISED_KEYS[number])
 
 
 REWARD_5_2_2 = "episode_end/reward/5.2.2/metrics.json"  # seed 1 under the old episode end

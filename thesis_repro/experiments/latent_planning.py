@@ -17,6 +17,7 @@ from thesis_repro import configs, seeding, statistics
 from thesis_repro.agents import DQNAgent, train
 from thesis_repro.envs.minigrid import MiniGridMaze
 from thesis_repro.experiments import latent_models
+from thesis_repro.experiments.common import json_files
 from thesis_repro.experiments.common.jobs import Job
 from thesis_repro.experiments.common.planning_result import PlanningResult
 from thesis_repro.experiments.latent_models import StoredLatentModels, unit_name
@@ -142,18 +143,20 @@ def plan_in_room(room, model, config, seed, streams, label, log, summary_dir):
                           training_seconds=seconds)
 
 
-SUMMARISED = {  # number over seeds -> how to read it from one unit's scores
-    "reaches_target": lambda s: s["reaches_target"],
-    "optimal_path": lambda s: s["optimal_path"],
-    "every_start_success_rate": lambda s: s["every_start"]["success_rate"],
-    "every_start_optimal_path_rate": lambda s: s["every_start"]["optimal_path_rate"],
-    "greedy_optimal_share": lambda s: s["greedy_optimal_share"],
-    "value_mae": lambda s: s["value_mae"],
-    "return_gap_mean_absolute": lambda s: s["return_gap"]["mean_absolute"],
-    "return_gap_last_mean_absolute": lambda s: s["return_gap"]["last_mean_absolute"],
-    "reward_model_mse": lambda s: s["reward_model"]["mse"],
-    "goal_moves_predicted_terminal": lambda s: s["reward_model"]["target_exact_rate"],
+# Number over seeds -> where one unit's scores hold it (claims/ reads both).
+SUMMARISED_KEYS = {
+    "reaches_target": "reaches_target",
+    "optimal_path": "optimal_path",
+    "every_start_success_rate": "every_start/success_rate",
+    "every_start_optimal_path_rate": "every_start/optimal_path_rate",
+    "greedy_optimal_share": "greedy_optimal_share",
+    "value_mae": "value_mae",
+    "return_gap_mean_absolute": "return_gap/mean_absolute",
+    "return_gap_last_mean_absolute": "return_gap/last_mean_absolute",
+    "reward_model_mse": "reward_model/mse",
+    "goal_moves_predicted_terminal": "reward_model/target_exact_rate",
 }
+SUMMARISED = json_files.readers(SUMMARISED_KEYS)
 
 
 def summary_over_seeds(scores, config):

@@ -17,6 +17,7 @@ import numpy as np
 from thesis_repro import configs, seeding, statistics
 from thesis_repro.envs import LAYOUTS, Maze, random_layout
 from thesis_repro.envs.experience import every_transition, gather, save_buffer
+from thesis_repro.experiments.common import json_files
 from thesis_repro.experiments.common.jobs import Job
 from thesis_repro.experiments.maze_models import new_model, setting_name
 from thesis_repro.models import KINDS
@@ -199,14 +200,16 @@ def make_model_folders(folder):
         os.makedirs(os.path.join(folder, sub), exist_ok=True)
 
 
-SUMMARISED = {  # number over seeds -> how to read it from one model's metrics (summary.md)
-    "test_transition_mse": lambda m: m["test_set"]["transition"]["mse"],
-    "test_reward_mse": lambda m: m["test_set"]["reward"]["mse"],
-    "test_transition_exact_rate": lambda m: m["test_set"]["transition"]["exact_rate"],
-    "test_reward_exact_rate": lambda m: m["test_set"]["reward"]["exact_rate"],
-    "test_reward_on_target": lambda m: m["test_set"]["reward"]["target_exact_rate"],
-    "maze_transition_exact_rate": lambda m: m["fig_5_5_maze"]["transition"]["exact_rate"],
+# Number over seeds -> where one model's metrics hold it (summary.md; claims/ reads both).
+SUMMARISED_KEYS = {
+    "test_transition_mse": "test_set/transition/mse",
+    "test_reward_mse": "test_set/reward/mse",
+    "test_transition_exact_rate": "test_set/transition/exact_rate",
+    "test_reward_exact_rate": "test_set/reward/exact_rate",
+    "test_reward_on_target": "test_set/reward/target_exact_rate",
+    "maze_transition_exact_rate": "fig_5_5_maze/transition/exact_rate",
 }
+SUMMARISED = json_files.readers(SUMMARISED_KEYS)
 
 
 def over_seeds(per_seed, samples, seed):

@@ -75,3 +75,16 @@ def to_jsonable(value):
     if isinstance(value, (list, tuple)):
         return [to_jsonable(v) for v in value]
     return value
+
+
+def at_path(data, path):
+    """The entry of nested JSON data at `path`, its keys joined by '/' (a metric key)."""
+    for key in path.split("/"):
+        data = data[key]
+    return data
+
+
+def readers(paths):
+    """`{name: read}` for `statistics.over_seeds` from `{name: path}` (`at_path`)."""
+    return {name: (lambda data, path=path: at_path(data, path)) for name, path in paths.items()}
+
