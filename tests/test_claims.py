@@ -357,3 +357,22 @@ def test_a_comparison_of_the_two_models_reads_the_paired_interval(gaps, verdict)
                         "%smaze_%d ci high" % (ledger.GAP, i): mean + 0.2})
     reading = ledger.Reading(ours="", numbers=numbers, count=Count(5, 5))  # 5 of 5 ahead
     assert ledger.by_paired_interval(reading) == verdict
+
+
+def test_every_rows_link_leads_to_a_readme_section_that_names_the_claim():
+    assert ledger.undiscussed(claims.CLAIMS, STORED) == []
+
+
+def test_a_link_to_a_section_that_does_not_name_its_claim_is_found(tmp_path):
+    (tmp_path / "x").mkdir()
+    (tmp_path / "x" / "README.md").write_text(
+        "# X\n\n## The thesis's claims against these numbers\n\n- *Sec 6.1 (6.1a):* yes.\n"
+        "- 6.1bb is another claim.\n\n## Beyond the thesis\n\n6.1b is named here only.\n")
+
+    def claim(claim_id, readme):
+        return ledger.Claim(claim_id, "6.1", "", "", "", "", None, None, readme)
+    link = "x/README.md#the-thesiss-claims-against-these-numbers"
+    found = ledger.undiscussed([claim("6.1a", link), claim("6.1b", link),
+                                claim("6.1c", "x/README.md"), claim("6.1d", "y/README.md")],
+                               str(tmp_path))
+    assert found == [("6.1b", link), ("6.1c", "x/README.md"), ("6.1d", "y/README.md")]

@@ -6,6 +6,8 @@ tests it, `evidence(stored)`, which reads the stored results and returns a `Read
 those numbers into a verdict by the rule stated in `rule`.
 """
 import dataclasses
+import os
+import re
 from typing import Callable, Mapping, Optional, Tuple
 
 from thesis_repro import plots
@@ -211,3 +213,32 @@ def _verdict_counts(claims, recorded, sections):
         ["section"] + list(shown) + ["claims"],
         [[name] + [str(sum(verdict[c.id] == v for c in chosen)) for v in shown]
          + [str(len(chosen))] for name, chosen in counted])
+
+
+def anchor(heading):
+    """The link anchor of a Markdown heading, as GitHub makes it."""
+    return re.sub(r"[^a-z0-9 -]", "", heading.strip().lower()).replace(" ", "-")
+
+
+def discussed_in(claim, readme_text):
+    """Whether the README section the claim's link names (its anchor) names the claim's id."""
+    wanted = claim.readme.split("#", 1)[1] if "#" in claim.readme else None
+    for section in readme_text.split("\n## ")[1:]:
+        heading, _, body = section.partition("\n")
+        if wanted is None or anchor(heading) == wanted:
+            if re.search(r"(?<![\w.])%s(?![\w])" % re.escape(claim.id), body):
+                return True
+    return False
+
+
+def undiscussed(claims, results_root):
+    """`[(claim id, its link)]` of the rows whose "discussed in" link leads to no README
+    section that names the claim."""
+    out = []
+    for claim in claims:
+        path = os.path.join(results_root, claim.readme.split("#", 1)[0])
+        text = open(path).read() if claim.readme and os.path.isfile(path) else ""
+        if not discussed_in(claim, text):
+            out.append((claim.id, claim.readme))
+    return out
+

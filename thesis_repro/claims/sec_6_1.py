@@ -196,7 +196,7 @@ CLAIMS = [
     Claim("6.1e", "6.1", "Sec 6.1 timings", "Training a GNN takes more time", "benchmarks",
           "supported if a GNN epoch (transition and reward) takes longer than an NN epoch at "
           "both sizes; the thesis's seconds are a laptop GPU's and are not compared",
-          gnn_slower, by_seeds, "benchmarks/README.md"),
+          gnn_slower, by_seeds, src.README_5_2_1),
     Claim("6.1f", "6.1", "Fig 6.4a, 6.5a", "The target states are reached in the minimal "
           "amount of steps (direct access to the environment)", "5.2.2",
           "supported in the seeds where the true-maze DQN walks a shortest path on both "
@@ -223,5 +223,5 @@ CLAIMS = [
           "supported in the rounds where our Graph Nets GNN's training step takes more than "
           "1.1 times that of the same GNN written as batched tensor operations (the PyTorch "
           "yardstick of benchmarks/peers), on CPU; the thesis's GPU is not compared",
-          library_is_slow, by_seeds, "benchmarks/README.md"),
+          library_is_slow, by_seeds, src.README_5_2_1),
 ]
