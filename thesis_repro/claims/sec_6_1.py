@@ -6,6 +6,8 @@ from thesis_repro.claims.ledger import (NOT_SUPPORTED, PARTLY, SUPPORTED, Claim,
 from thesis_repro.claims.stored import Count
 
 SLOWER = 1.1  # a step 10% slower than the yardstick's is slower than the way it is written
+PASSING_SHARE = 0.1  # message passing above this share of a step slows it significantly
+MESSAGE_PASSING = "gathers to edges and sum over received edges"  # epoch_speed.py's group
 TITLE = "Learn environment model - fixed maze"
 FIXED = ["fixed_" + layout for layout in src.LAYOUTS]
 
@@ -136,16 +138,27 @@ def gnn_path_differs(stored):
 
 def library_is_slow(stored):
     """Evidence of "the additional computation time might be due to the Graph Nets library
-    implementation": our Graph Nets GNN's training step against a GNN of the same sizes
-    written directly as batched tensor operations (benchmarks/peers, PyTorch), on CPU."""
+    implementation. If the message passing is not implemented as a matrix operation this
+    can significantly slow down the performance": the message passing's share of a 5x5
+    GNN training step (traced), and the Graph Nets GNN's step against a GNN of the same
+    sizes written directly as batched tensor operations (benchmarks/peers, PyTorch), on
+    CPU."""
     ratio = stored.value(src.STEP_SPEED, "gnn/ratio_of_medians")
     rounds = stored.value(src.STEP_SPEED, "gnn/ratio_per_round")
-    slower = Count(sum(r > SLOWER for r in rounds), len(rounds))
-    return Reading(ours="Graph Nets GNN step / yardstick's: %s (median), %s to %s over %d "
-                        "rounds; more than %s in %s (CPU; the thesis's GPU is not compared)" % (
-                            src.g(ratio), src.g(min(rounds)), src.g(max(rounds)), len(rounds),
-                            SLOWER, slower.text("rounds")),
-                   numbers={"ratio": ratio, "lowest": min(rounds), "highest": max(rounds)},
+    profile = stored.value(src.EPOCH_SPEED, "gnn_5x5_transition_step_profile")
+    passing = profile["op_microseconds_per_step"][MESSAGE_PASSING]
+    share = passing / profile["wall_microseconds_per_step"]
+    slower = Count(sum(r > SLOWER for r in rounds) if share <= PASSING_SHARE else len(rounds),
+                   len(rounds))
+    return Reading(ours="message passing (gathers to edges, the sum over received edges) %s "
+                        "of a 5x5 GNN step's %.0f microseconds (%s); Graph Nets GNN step / "
+                        "yardstick's: %s (median), %s to %s over %d rounds; slower by more "
+                        "than %s in %s (CPU; the thesis's GPU is not compared)" % (
+                            src.g(passing), profile["wall_microseconds_per_step"],
+                            src.g(share, 2), src.g(ratio), src.g(min(rounds)),
+                            src.g(max(rounds)), len(rounds), SLOWER, slower.text("rounds")),
+                   numbers={"ratio": ratio, "lowest": min(rounds), "highest": max(rounds),
+                            "message passing share": share},
                    count=slower)
 
 
@@ -220,8 +233,9 @@ CLAIMS = [
           gnn_path_differs, by_seeds, src.README_5_2_2),
     Claim("6.1j", "6.1", "Sec 6.1 timings", "The additional computation time might be due to "
           "the Graph Nets library implementation", "benchmarks",
-          "supported in the rounds where our Graph Nets GNN's training step takes more than "
-          "1.1 times that of the same GNN written as batched tensor operations (the PyTorch "
-          "yardstick of benchmarks/peers), on CPU; the thesis's GPU is not compared",
+          "supported in every round if the message passing takes more than a tenth of a 5x5 "
+          "GNN training step, else in the rounds where our Graph Nets GNN's step takes more "
+          "than 1.1 times that of the same GNN written as batched tensor operations (the "
+          "PyTorch yardstick of benchmarks/peers); on CPU, the thesis's GPU not compared",
           library_is_slow, by_seeds, src.README_5_2_1),
 ]
