@@ -116,3 +116,12 @@ def test_the_quick_run_scores_both_splits_and_records_its_coverage(quick_novel):
         assert "gnn_minus_nn" in metrics["over_seeds"][setting]
     summary = (quick_novel / "summary.md").read_text()
     assert "| held_out_success_rate |" in summary and "| held_out_accuracy_k10_agent |" in summary
+
+
+def test_the_share_of_random_pairs_on_one_placement_counts_rows_not_episodes():
+    from thesis_repro.experiments.novel_training import same_placement_shares
+    goal = np.array([[0, 0]] * 3 + [[1, 0]])  # three rows on one goal, one on another
+    obstacle = np.array([[2, 2], [2, 2], [3, 3], [2, 2]])
+    shares = same_placement_shares({"goal": goal, "obstacle": obstacle})
+    assert shares["goal"] == (3 / 4.0) ** 2 + (1 / 4.0) ** 2
+    assert shares["placement"] == (2 / 4.0) ** 2 + 2 * (1 / 4.0) ** 2

@@ -8,6 +8,8 @@ the benchmark that times a unit and measures the buffers' coverage.
                     and seed, trained and scored (novel_planning's ModelUnit, the unit,
                     then plans in it)
   coverage(buffer)  how many (placement, agent cell) pairs a buffer holds
+  same_placement_shares(buffer)
+                    how often a random negative shows the same placement
   placement_accuracy, slot_object_r2, placement_transitions
                     the scores, as the README's questions read them
 """
@@ -114,6 +116,17 @@ def held_out_buffer(setting, episodes, seed):
         return _Episode(placement.room(start=free[rng.randint(len(free))]))
     return gather(room, episodes, seeding.rng(seed, "experience", setting.name, "held-out"),
                   info_keys=INFO)
+
+
+def same_placement_shares(buffer):
+    """How often two transitions drawn at random from a buffer (as Eq 4.6 draws a
+    negative from its batch) show the same placement, and the same goal cell: a latent
+    that holds only the placement, not the agent, meets the hinge on all other pairs."""
+    def share(rows):
+        _, counts = np.unique(rows, axis=0, return_counts=True)
+        return float(np.sum(np.square(counts / float(len(rows)))))
+    return {"placement": share(np.concatenate([buffer["goal"], buffer["obstacle"]], axis=1)),
+            "goal": share(buffer["goal"])}
 
 
 def coverage(buffer, setting):
