@@ -9,13 +9,16 @@ thesis-setting run. No rerun of this experiment exists, so the interval alone de
 """
 from thesis_repro.claims import sources as src
 from thesis_repro.claims.ledger import FAILS, NOT_SUPPORTED, PARTLY, PLANS, SUPPORTED, Reading
+from thesis_repro.experiments.exp_novel import summary
 
 SETTINGS = ("moving_goal", "moving_goal_obstacle")  # K = 2, K = 3
 SIMPLE, MULTIPLE = SETTINGS  # Ch 7's "simple environments" and "multiple objects"
 LABELS = {"moving_goal": "K = 2", "moving_goal_obstacle": "K = 3"}
-SUCCESS = "held_out_success_rate"  # a split's mean share of starts that reach the goal
+# A split's mean share of starts that reach the goal, on the held-out placements
+SUCCESS = summary.split_number("held_out", "success_rate")
 # 7u: the GNN plans on held-out placements at a success of PLANS or more, fails below FAILS
-VERSUS = {"nn": "gnn_minus_nn/planning", "model_free": "gnn_minus_model_free"}
+VERSUS = {"nn": summary.GNN_MINUS_NN + "/" + summary.PLANNING,
+          "model_free": summary.GNN_MINUS_MODEL_FREE}
 
 
 def _gap_name(setting, versus):
@@ -28,7 +31,8 @@ def held_out_gap(settings, versus):
     def evidence(stored):
         numbers, lines = {}, []
         for setting in settings:
-            gnn = stored.over_seeds(src.NOVEL, "%s/planning/gnn/%s" % (setting, SUCCESS))
+            gnn = stored.over_seeds(src.NOVEL, "%s/%s/gnn/%s" % (setting, summary.PLANNING,
+                                                                 SUCCESS))
             gap = stored.over_seeds(src.NOVEL, "%s/%s/%s" % (setting, VERSUS[versus], SUCCESS))
             numbers.update(src.numbers(**{"%s gnn" % setting: gnn,
                                           _gap_name(setting, versus): gap}))

@@ -4,6 +4,7 @@ import numpy as np
 from thesis_repro.claims import sources as src
 from thesis_repro.claims.ledger import NOT_SUPPORTED, PARTLY, SUPPORTED, Claim, Reading, by_seeds
 from thesis_repro.claims.stored import Count, MissingEvidence, Stat, per_seed, seed_stat
+from thesis_repro.experiments import latent_training
 from thesis_repro.models.representation import affine_r2, principal_components
 
 TITLE = "State representation learning"
@@ -16,8 +17,7 @@ NO_GAIN = 0.10  # ... within 10% of the kept epoch's loss
 LEARNED = 0.01  # a reward MSE over every (cell, action) below this has learned Eq 5.2
 
 
-def agent_r2(unit):
-    return unit["agent_cell_affine_r2"][unit["agent_slot"]]
+agent_r2 = latent_training.SUMMARISED["agent_slot_affine_r2"]  # of one unit's metrics
 
 
 def agent_slot_r2(kind):

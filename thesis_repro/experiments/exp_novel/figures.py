@@ -18,7 +18,8 @@ import numpy as np
 from thesis_repro import plots
 from thesis_repro.experiments.common.json_files import read_json
 from thesis_repro.experiments.common.output_folders import draw_figures
-from thesis_repro.experiments.exp_novel.summary import AGENTS, SPLITS
+from thesis_repro.experiments.exp_novel.summary import (AGENTS, MODELS, PLANNING, SPLITS,
+                                                        split_number)
 from thesis_repro.experiments.novel_training import OBJECTS
 from thesis_repro.models import KINDS
 from thesis_repro.models.cell_accuracy import STEPS
@@ -78,7 +79,7 @@ def draw_planning(out_dir, path):
                              squeeze=False)
     for ax, setting in zip(axes[0], settings):
         _bars(ax, AGENTS, SPLITS, lambda agent, split: _number(
-            metrics, setting, ("planning", agent, "%s_success_rate" % split)),
+            metrics, setting, (PLANNING, agent, split_number(split, "success_rate"))),
             lambda agent, split: AGENT_COLOURS[agent])
         ax.set_xticklabels([AGENT_LABELS[a] for a in AGENTS], fontsize=8)
         ax.set_xlabel("agent (a DQN in the model's latent world, or in the real room)")
@@ -115,7 +116,7 @@ def _accuracy_panel(ax, metrics, setting):
 
 def _decoupling_panel(ax, metrics, setting, objects):
     _bars(ax, objects, KINDS, lambda obj, kind: _number(
-        metrics, setting, ("models", kind, "%s_slot_r2" % obj)),
+        metrics, setting, (MODELS, kind, "%s_slot_r2" % obj)),
         lambda obj, kind: plots.KIND_COLOURS[kind])
     ax.set_xticklabels(objects)
     ax.set_ylim(0, 1.05)
@@ -130,7 +131,7 @@ def draw_models(out_dir, path):
     fig, axes = plt.subplots(len(settings), 2, figsize=(11, 4.0 * len(settings)),
                              squeeze=False)
     for row, setting in zip(axes, settings):
-        objects = [o for o in OBJECTS if metrics["over_seeds"][setting]["models"]["gnn"].get(
+        objects = [o for o in OBJECTS if metrics["over_seeds"][setting][MODELS]["gnn"].get(
             "%s_slot_r2" % o)]
         _accuracy_panel(row[0], metrics, setting)
         _decoupling_panel(row[1], metrics, setting, objects)

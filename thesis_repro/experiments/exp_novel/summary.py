@@ -21,6 +21,15 @@ AGENTS = KINDS + (MODEL_FREE,)  # who plans or acts on each placement
 SPLITS = ("seen", "held_out")
 OUTCOMES = ("success_rate", "optimal_path_rate", "value_mae")
 READINGS = ("all_slots",) + OBJECTS  # a prediction read on every slot, or on one object's
+# The groups of a setting's `over_seeds` entry (and of `per_seed`), as the ledger and the
+# figures read them, and the name of a planning number of one split.
+MODELS, TRANSITIONS, PLANNING = "models", "transitions", "planning"
+GNN_MINUS_NN, GNN_MINUS_MODEL_FREE = "gnn_minus_nn", "gnn_minus_model_free"
+
+
+def split_number(split, outcome):
+    """A planning number of one split, e.g. `held_out_success_rate`."""
+    return "%s_%s" % (split, outcome)
 
 
 def metrics_of(models, agents):
@@ -93,7 +102,7 @@ def transition_readers(kind):
 def plan_readers(agent):
     """Number over seeds -> how to read it from one seed's metrics, for `agent`: each
     outcome's mean over the placements of each split."""
-    return {"%s_%s" % (split, number): (
+    return {split_number(split, number): (
         lambda seed, split=split, number=number: _split_mean(
             _placements(seed, agent), split, number) if agent in seed else None)
         for split in SPLITS for number in OUTCOMES}
@@ -123,21 +132,21 @@ def setting_summary(seeds, samples, boot):
     """One setting: each kind's model numbers and each agent's planning numbers over
     `seeds` (one setting's metrics per seed), and the paired differences GNN - NN (models,
     planning) and GNN - model-free."""
-    entry = {"models": {k: statistics.over_seeds([s[k] for s in seeds if k in s],
-                                                 MODEL_READERS, samples, boot)
-                        for k in KINDS if any(k in s for s in seeds)},
-             "transitions": {k: statistics.over_seeds(seeds, transition_readers(k),
-                                                      samples, boot) for k in KINDS},
-             "planning": {a: statistics.over_seeds(seeds, plan_readers(a), samples, boot)
-                          for a in AGENTS}}
-    entry["gnn_minus_nn"] = {
-        "models": statistics.over_seeds(seeds, paired(
+    entry = {MODELS: {k: statistics.over_seeds([s[k] for s in seeds if k in s],
+                                               MODEL_READERS, samples, boot)
+                      for k in KINDS if any(k in s for s in seeds)},
+             TRANSITIONS: {k: statistics.over_seeds(seeds, transition_readers(k),
+                                                    samples, boot) for k in KINDS},
+             PLANNING: {a: statistics.over_seeds(seeds, plan_readers(a), samples, boot)
+                        for a in AGENTS}}
+    entry[GNN_MINUS_NN] = {
+        MODELS: statistics.over_seeds(seeds, paired(
             of_agent(MODEL_READERS, "gnn"), of_agent(MODEL_READERS, "nn")), samples, boot),
-        "transitions": statistics.over_seeds(seeds, paired(
+        TRANSITIONS: statistics.over_seeds(seeds, paired(
             transition_readers("gnn"), transition_readers("nn")), samples, boot),
-        "planning": statistics.over_seeds(seeds, paired(
+        PLANNING: statistics.over_seeds(seeds, paired(
             plan_readers("gnn"), plan_readers("nn")), samples, boot)}
-    entry["gnn_minus_model_free"] = statistics.over_seeds(seeds, paired(
+    entry[GNN_MINUS_MODEL_FREE] = statistics.over_seeds(seeds, paired(
         plan_readers("gnn"), plan_readers(MODEL_FREE)), samples, boot)
     return entry
 
