@@ -24,7 +24,7 @@ def test_every_committed_readme_is_what_its_template_renders_from_the_committed_
 # READMEs still typed by hand (issue 45 converts them one by one; a new README needs a
 # template from the start).
 TYPED = {"README.md", "results/5.2.1/README.md", "results/5.2.2/README.md",
-         "results/5.2.3/README.md", "results/5.2.4/README.md", "results/E/README.md",
+         "results/5.2.3/README.md", "results/E/README.md",
          "results/E_authors/README.md", "results/benchmarks/README.md",
          "results/episode_end/README.md", "results/output_init_latent/README.md",
          "results/reward_cause/README.md",
@@ -121,3 +121,12 @@ def test_numbers_print_in_their_format_with_short_exponents():
     assert readmes.pct(0.9951, ".1f") == "99.5"
     with pytest.raises(readmes.TemplateError):
         readmes.num(None, ".2f")
+
+
+def test_a_files_units_and_their_range():
+    data = readmes.Stored("m.json", {"seed_2/gnn": {"x": 0.25}, "seed_10/gnn": {"x": 0.5},
+                                     "seed_1/gnn": {"x": 0.125}, "seed_1/nn": {"x": 9.0}})
+    assert data.units("gnn", "x") == [0.125, 0.25, 0.5]  # seeds in numeric order
+    assert readmes.span(data.units("gnn", "x"), ".2f") == "0.12-0.50"
+    assert readmes.span([0.5, 0.5], ".2f") == "0.50"
+    assert readmes.span([1, 3], ".0f", " to ") == "1 to 3"

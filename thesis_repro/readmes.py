@@ -13,6 +13,7 @@ In a template:
                                                         a seed summary's number over seeds:
                                                         mean [95% interval](, min-max)
   {{ k_of(s.seeds(key), "<", t.seeds(key)) }}           `k of n` seeds where it holds
+  {{ s.units("gnn", key) | span(".2f") }}                the range over a file's units
   {{ verdict("6.5g") }}                                 the ledger's verdict of a claim
   {{ claim("6.5g") }}                                   `6.5g (**supported**)`
 
@@ -56,6 +57,20 @@ class Stored:
         return [self["per_seed/%s/%s" % (seed, key)]
                 for seed in sorted(self["per_seed"], key=int)]
 
+    def unit(self, name):
+        """One unit `seed_<s>/<kind>` of a file that runs its own seeds (its name holds a
+        '/', so it is not a key path)."""
+        if name not in self.data:
+            raise TemplateError("%s holds no unit %r" % (self.path, name))
+        return Stored("%s %s" % (self.path, name), self.data[name])
+
+    def units(self, kind, key):
+        """`key` in each unit `seed_<s>/<kind>` of a file that runs its own seeds (5.2.3,
+        5.2.4), in seed order."""
+        names = sorted((u for u in self.data if u.endswith("/" + kind)),
+                       key=lambda u: int(u.split("/")[0][len("seed_"):]))
+        return [self.unit(u)[key] for u in names]
+
     def interval(self, key, spec):
         """A seed summary's `key` over seeds: `mean [95% interval]`."""
         stat = "over_seeds/" + key
@@ -79,6 +94,12 @@ def count(values, op, others):
     if len(values) != len(others):
         raise TemplateError("count: %d seeds against %d" % (len(values), len(others)))
     return sum(COMPARE[op](a, b) for a, b in zip(values, others))
+
+
+def span(values, spec, joiner="-"):
+    """The smallest and largest of `values`, `low-high` (one number if they print alike)."""
+    low, high = num(min(values), spec), num(max(values), spec)
+    return low if low == high else "%s%s%s" % (low, joiner, high)
 
 
 def k_of(values, op, others):
@@ -114,7 +135,7 @@ def render(template_path, results_root, verdicts):
     environment = jinja2.Environment(
         loader=jinja2.FileSystemLoader(folder), undefined=jinja2.StrictUndefined,
         keep_trailing_newline=True, autoescape=False)
-    environment.filters.update(num=num, pct=pct)
+    environment.filters.update(num=num, pct=pct, span=span)
 
     def stored(path):
         try:
