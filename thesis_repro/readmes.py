@@ -57,6 +57,11 @@ class Stored:
         return [self["per_seed/%s/%s" % (seed, key)]
                 for seed in sorted(self["per_seed"], key=int)]
 
+    def sub(self, key):
+        """The part of the file at `key`, read the same ways (`interval` and `units` of a
+        file that holds several runs, e.g. one per initialisation)."""
+        return Stored("%s %s" % (self.path, key), self[key])
+
     def unit(self, name):
         """One unit `seed_<s>/<kind>` of a file that runs its own seeds (its name holds a
         '/', so it is not a key path)."""
