@@ -481,3 +481,22 @@ def test_across_machines_e_s_first_epoch_admits_rounding_and_nothing_else():
     moved = dict(stored, **{"cswm/total/0": 0.14897017 * 1.005})
     assert mismatches(moved, stored, E_ACROSS_MACHINES) == [
         ("cswm/total/0", moved["cswm/total/0"], 0.14897017)]
+
+
+# The novel experiment: what no rounding can move, its buffers. A unit's training buffer
+# (200 random episodes of drawn placements, K = 2), drawn again from the unit's seed,
+# holds the (placement, agent cell) pairs and the samples that the committed run.json
+# records; the models, 100 epochs of a contrastive loss, round as 5.2.3's do.
+NOVEL_UNIT = ("moving_goal", 1)
+
+
+def test_a_novel_units_buffer_drawn_again_covers_what_the_committed_run_recorded():
+    from thesis_repro.envs.novel_rooms import SETTINGS
+    from thesis_repro.experiments import novel_training
+    record = json.load(open(os.path.join(STORED, "novel", "run.json")))
+    setting_name, seed = NOVEL_UNIT
+    episodes = dict(record["config"]["train_episode_counts"])[setting_name]
+    buffer = novel_training.training_buffer(SETTINGS[setting_name], episodes, seed, "train")
+    unit = novel_training.unit_name(setting_name, seed, "gnn")
+    assert novel_training.coverage(buffer, SETTINGS[setting_name]) == record["coverage"][unit]
+    assert len(buffer["actions"]) == record["samples"][unit]
