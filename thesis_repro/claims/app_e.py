@@ -49,17 +49,25 @@ def similar_encoding(stored):
                             for k, v in (("lowest", min(f)), ("highest", max(f)))}, count=both)
 
 
+def log_correlation(first, second):
+    """The epoch-by-epoch correlation of two loss curves' logarithms (their common epochs)."""
+    epochs = min(len(first), len(second))
+    return float(np.corrcoef(np.log(first[:epochs]), np.log(second[:epochs]))[0, 1])
+
+
 def same_shape(stored):
     theirs = np.array(stored.value(AUTHORS_CURVES, "on_our_scale"))
     ours = np.array(stored.value(CURVES, "cswm/total"))
     epochs = min(len(theirs), len(ours))
-    correlation = float(np.corrcoef(np.log(theirs[:epochs]), np.log(ours[:epochs]))[0, 1])
+    correlation = log_correlation(theirs, ours)
+    beside = log_correlation(theirs, np.array(stored.value(CURVES, "thesis/total")))
     return Reading(ours="epoch-by-epoch correlation of the log losses, the authors' code (on our "
-                        "scale) against ours (`cswm`): %.3f over %d epochs; last epoch %s "
-                        "against %s" % (correlation, epochs, src.g(theirs[epochs - 1], 2),
-                                        src.g(ours[epochs - 1], 2)),
+                        "scale) against ours (`cswm`): %.3f over %d epochs (`thesis`, beside: "
+                        "%.3f); last epoch %s against %s" % (
+                            correlation, epochs, beside, src.g(theirs[epochs - 1], 2),
+                            src.g(ours[epochs - 1], 2)),
                    numbers={"correlation": correlation, "authors last": float(theirs[-1]),
-                            "ours last": float(ours[-1])},
+                            "ours last": float(ours[-1]), "correlation thesis": beside},
                    count=Count(int(correlation >= SAME_SHAPE), 1))
 
 
