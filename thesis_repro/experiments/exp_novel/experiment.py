@@ -16,7 +16,7 @@ K = 3) and each of five seeds:
 Output under `out_dir`:
   curves.json         per model, the per-epoch loss terms
   checkpoints/        the models' best epochs (not committed)
-  tensorboard/        the curves and the DQNs' episodes
+  tensorboard/        the curves and the DQNs' episodes (not committed: about 12 MB)
   metrics.json        per setting, seed and model: its scores and its DQNs' per placement,
                       the model-free DQN's; `over_seeds` and each seed's own value of
                       those numbers, `per_seed` (summary.py)
