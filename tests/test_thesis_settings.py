@@ -26,6 +26,9 @@ Units, about eight and a half minutes in all (results/benchmarks/test_suite_dura
   metrics.json. Its probe at initialisation is compared on any machine (no training has
   rounded anything yet); the whole unit where the machine rounds like the one that made
   the results, as for the latent models.
+- novel `moving_goal/seed_1`: its training buffer drawn again from the seed (seconds),
+  against the coverage and sample count the committed `run.json` records, on any machine
+  (its models round as 5.2.3's do).
 - E `cswm`, its first epoch of 100 (about a minute and a half with its 50,000 samples):
   the 2D shapes data, K = 5 slots, per-object actions and C-SWM's loss at batch 1024,
   against the stored `curves.json`: bit for bit where the machine rounds alike, else
