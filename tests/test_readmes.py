@@ -13,7 +13,7 @@ STORED = os.path.join(ROOT, "results")
 
 
 def test_every_committed_readme_is_what_its_template_renders_from_the_committed_results():
-    found = readmes.stale(STORED, readmes.ledger_verdicts(STORED))
+    found = readmes.stale(STORED, readmes.ledger_of(STORED))
     assert found == [], "\n".join(
         "%s line %d is stale: the template renders %r, the file has %r (rerun "
         "`run_experiments.py --experiment claims --plot-only`)" % (
@@ -59,7 +59,7 @@ def _results(tmp_path, hits=0.9512, verdict="supported"):
 
 
 def _render(root):
-    return readmes.render_all(root, readmes.ledger_verdicts(root))
+    return readmes.render_all(root, readmes.ledger_of(root))
 
 
 def test_a_template_renders_each_number_from_its_file_key_and_format(tmp_path):
@@ -68,7 +68,7 @@ def test_a_template_renders_each_number_from_its_file_key_and_format(tmp_path):
     text = (tmp_path / "study" / "README.md").read_text()
     assert "Hits@1 is 0.951, the error 4.9e-5,\nthe share 93%." in text
     assert "Claim 6.1a (**supported**)." in text
-    assert readmes.stale(root, readmes.ledger_verdicts(root)) == []
+    assert readmes.stale(root, readmes.ledger_of(root)) == []
 
 
 def test_a_slipped_digit_fails_naming_the_readme_and_its_line(tmp_path):
@@ -76,7 +76,7 @@ def test_a_slipped_digit_fails_naming_the_readme_and_its_line(tmp_path):
     _render(root)
     readme = tmp_path / "study" / "README.md"
     readme.write_text(readme.read_text().replace("0.951", "0.95"))
-    assert readmes.stale(root, readmes.ledger_verdicts(root)) == [(
+    assert readmes.stale(root, readmes.ledger_of(root)) == [(
         str(readme), 4, "Hits@1 is 0.951, the error 4.9e-5,", "Hits@1 is 0.95, the error 4.9e-5,")]
 
 
@@ -84,10 +84,10 @@ def test_a_changed_stored_number_or_verdict_makes_the_committed_readme_stale(tmp
     root = _results(tmp_path)
     _render(root)
     _results(tmp_path, hits=0.9612)
-    assert [line for _, line, _, _ in readmes.stale(root, readmes.ledger_verdicts(root))] == [4]
+    assert [line for _, line, _, _ in readmes.stale(root, readmes.ledger_of(root))] == [4]
     _render(root)
     _results(tmp_path, hits=0.9612, verdict="partly")
-    assert readmes.stale(root, readmes.ledger_verdicts(root)) == [(
+    assert readmes.stale(root, readmes.ledger_of(root)) == [(
         os.path.join(root, "study", "README.md"), 7, "Claim 6.1a (**partly**).",
         "Claim 6.1a (**supported**).")]
 
@@ -126,3 +126,15 @@ def test_a_files_units_and_their_range():
     assert readmes.span(data.units("gnn", "x"), ".2f") == "0.12-0.50"
     assert readmes.span([0.5, 0.5], ".2f") == "0.50"
     assert readmes.span([1, 3], ".0f", " to ") == "1 to 3"
+
+
+def test_a_ledger_being_written_is_read_for_its_verdicts_and_its_numbers(tmp_path):
+    root = _results(tmp_path)  # the committed ledger says supported
+    (tmp_path / "study" / "README.md.j2").write_text(
+        '{{ claim("6.1a") }}: {{ stored("claims/metrics.json")["claims/6.1a/numbers/x"] }}\n')
+    staging = tmp_path / ".staging-claims"
+    staging.mkdir()
+    (staging / "metrics.json").write_text(json.dumps(
+        {"claims": {"6.1a": {"verdict": "partly", "numbers": {"x": 7}}}}))
+    readmes.render_all(root, str(staging / "metrics.json"))
+    assert (tmp_path / "study" / "README.md").read_text() == "6.1a (**partly**): 7\n"

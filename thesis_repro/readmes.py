@@ -133,9 +133,11 @@ def templates(results_root):
     return found + ([top] if os.path.isfile(top) else [])
 
 
-def render(template_path, results_root, verdicts):
+def render(template_path, results_root, ledger):
     """The README that `template_path` renders from `results_root` and the ledger's
-    `verdicts` (`{claim id: verdict}`)."""
+    `metrics.json` at `ledger` (its verdicts, and `stored("claims/metrics.json")`: the
+    ledger being written, not yet in `results_root`)."""
+    verdicts = ledger_verdicts(ledger)
     folder, name = os.path.split(os.path.abspath(template_path))
     environment = jinja2.Environment(
         loader=jinja2.FileSystemLoader(folder), undefined=jinja2.StrictUndefined,
@@ -144,7 +146,7 @@ def render(template_path, results_root, verdicts):
 
     def stored(path):
         try:
-            with open(os.path.join(results_root, path)) as handle:
+            with open(ledger if path == LEDGER else os.path.join(results_root, path)) as handle:
                 return Stored(path, json.load(handle))
         except (OSError, ValueError) as error:
             raise TemplateError("cannot read %s: %s" % (path, error))
@@ -167,16 +169,24 @@ def readme_of(template_path):
     return template_path[:-len(TEMPLATE)]
 
 
-def ledger_verdicts(results_root):
-    """`{claim id: verdict}` of the ledger stored under `results_root`."""
-    with open(os.path.join(results_root, LEDGER)) as handle:
-        return {i: row["verdict"] for i, row in json.load(handle)["claims"].items()}
+def ledger_of(results_root):
+    """The ledger's `metrics.json` stored under `results_root`."""
+    return os.path.join(results_root, LEDGER)
 
 
-def render_all(results_root, verdicts):
+def ledger_verdicts(ledger):
+    """`{claim id: verdict}` of the ledger's `metrics.json` at `ledger`."""
+    try:
+        with open(ledger) as handle:
+            return {i: row["verdict"] for i, row in json.load(handle)["claims"].items()}
+    except (OSError, ValueError, KeyError) as error:
+        raise TemplateError("cannot read the ledger's verdicts from %s: %s" % (ledger, error))
+
+
+def render_all(results_root, ledger):
     """Write every README from its template, once all of them have rendered (a template
     that fails leaves every README as it was); return the READMEs written."""
-    rendered = [(readme_of(t), render(t, results_root, verdicts))
+    rendered = [(readme_of(t), render(t, results_root, ledger))
                 for t in templates(results_root)]
     for readme, text in rendered:
         with open(readme, "w") as handle:
@@ -194,12 +204,12 @@ def first_difference(expected, found):
     return number, (want[number - 1:] or [""])[0], (have[number - 1:] or [""])[0]
 
 
-def stale(results_root, verdicts):
+def stale(results_root, ledger):
     """Every README that its template does not render to, with its first differing line:
     `[(README path, line number, rendered line, committed line)]`."""
     out = []
     for template in templates(results_root):
-        rendered = render(template, results_root, verdicts)
+        rendered = render(template, results_root, ledger)
         try:
             with open(readme_of(template)) as handle:
                 committed = handle.read()

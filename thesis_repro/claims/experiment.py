@@ -62,7 +62,7 @@ def run(context):
 def plot(out_dir):
     """CLAIMS.md from the stored `metrics.json` (and `run.json`: a ledger of quick runs says
     that its verdicts test the code, not the thesis), then the READMEs of the results
-    folder that holds it, from their templates and these verdicts."""
+    folder that holds it, from their templates and this ledger (its verdicts and numbers)."""
     recorded = read_json(os.path.join(out_dir, "metrics.json"))
     quick = read_json(os.path.join(out_dir, "run.json"))["quick"]
     page = ledger.markdown(claims.CLAIMS, recorded["claims"], claims.SECTIONS, quick=quick,
@@ -70,5 +70,5 @@ def plot(out_dir):
                            not_rows=claims.NOT_ROWS)
     with open(os.path.join(out_dir, LEDGER), "w") as handle:
         handle.write(page + "\n" + "\n".join(reruns.markdown(recorded["reruns"])))
-    readmes.render_all(os.path.dirname(os.path.abspath(out_dir)), {
-        claim_id: row["verdict"] for claim_id, row in recorded["claims"].items()})
+    readmes.render_all(os.path.dirname(os.path.abspath(out_dir)),
+                       os.path.join(out_dir, "metrics.json"))
