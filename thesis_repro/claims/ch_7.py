@@ -153,7 +153,7 @@ CLAIMS = [
           "supported in the seeds where the GNN never predicts the terminal reward (`R on "
           "target` 0, all eight settings); only partly if drawn output layers let it learn "
           "it on empty mazes (0.5 or more)",
-          gnn_reward_unsuited, unless_drawn_layers_learn, "output_init/README.md#the-thesiss-claims-against-these-numbers"),
+          gnn_reward_unsuited, unless_drawn_layers_learn, src.README_OUTPUT_INIT),
     Claim("7i", "7.1", "RQ1", "The NN environment model was sufficient in the static maze "
           "configurations to learn a policy, but failed for the case of unseen maze "
           "configurations with obstacles", "5.2.2",
