@@ -9,8 +9,8 @@ In a template:
                                                         a key (`/` between levels, list
                                                         items by index) and a format
   {{ x | pct(".0f") }}                                  a share as a percentage (no sign)
-  {{ s.interval(key, ".3f") }}, {{ s.spread(key, ".3f") }}
-                                                        a seed summary's number over seeds:
+  {{ s.interval(key, ".3f") }}, {{ s.spread(key, ".3f") }}, {{ s.mean(key, ".3f") }},
+  {{ s.range(key, ".3f") }}                             a seed summary's number over seeds:
                                                         mean [95% interval](, min-max)
   {{ k_of(s.seeds(key), "<", t.seeds(key)) }}           `k of n` seeds where it holds
   {{ s.units("gnn", key) | span(".2f") }}                the range over a file's units
@@ -82,11 +82,18 @@ class Stored:
         return "%s [%s, %s]" % tuple(num(self[stat + part], spec)
                                      for part in ("/mean", "/ci95/0", "/ci95/1"))
 
+    def mean(self, key, spec):
+        """A seed summary's `key`: its mean over seeds."""
+        return num(self["over_seeds/%s/mean" % key], spec)
+
+    def range(self, key, spec):
+        """A seed summary's `key`: `min-max` over seeds."""
+        return "%s-%s" % (num(self["over_seeds/%s/min" % key], spec),
+                          num(self["over_seeds/%s/max" % key], spec))
+
     def spread(self, key, spec):
         """`mean [95% interval], min-max` over seeds."""
-        stat = "over_seeds/" + key
-        return "%s, %s-%s" % (self.interval(key, spec), num(self[stat + "/min"], spec),
-                              num(self[stat + "/max"], spec))
+        return "%s, %s" % (self.interval(key, spec), self.range(key, spec))
 
 
 COMPARE = {"<": lambda a, b: a < b, ">": lambda a, b: a > b, "==": lambda a, b: a == b,
@@ -105,6 +112,15 @@ def span(values, spec, joiner="-"):
     """The smallest and largest of `values`, `low-high` (one number if they print alike)."""
     low, high = num(min(values), spec), num(max(values), spec)
     return low if low == high else "%s%s%s" % (low, joiner, high)
+
+
+def revisions(full):
+    """The distinct short revisions of `full` git revisions, in their first order."""
+    short = []
+    for revision in full:
+        if revision[:7] not in short:
+            short.append(revision[:7])
+    return short
 
 
 def k_of(values, op, others):
@@ -157,6 +173,7 @@ def render(template_path, results_root, ledger):
         return verdicts[claim_id]
 
     environment.globals.update(stored=stored, verdict=verdict, count=count, k_of=k_of,
+                               revisions=revisions,
                                claim=lambda c: "%s (**%s**)" % (c, verdict(c)))
     try:
         return environment.get_template(name).render()

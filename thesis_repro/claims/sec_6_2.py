@@ -95,9 +95,10 @@ def gnn_worse_with_obstacles(stored):
                                                               "maze_transition_exact_rate"))
              for l in src.LAYOUTS}
     seeds = src.common_seeds(list(stats.values()))
-    worse = sum(max(stats[r].per_seed[s] for r in src.ROOMS) < 1.0 and
-                max(stats[r].per_seed[s] for r in src.ROOMS)
-                < min(stats[e].per_seed[s] for e in src.EMPTY) for s in seeds)
+    best_with_rooms = {s: max(stats[r].per_seed[s] for r in src.ROOMS) for s in seeds}
+    worse = sum(best_with_rooms[s] < 1.0 and
+                best_with_rooms[s] < min(stats[e].per_seed[s] for e in src.EMPTY)
+                for s in seeds)
     return Reading(ours="%s; empty mazes: %s (3x3), %s (5x5); below 1 with obstacles and "
                         "below the empty mazes' in %d of %d seeds" % (
                             rooms.ours, stats[src.EMPTY[0]].text(), stats[src.EMPTY[1]].text(),

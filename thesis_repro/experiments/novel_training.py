@@ -3,7 +3,6 @@ on the training placements, scored on training and held-out placements apart. Sh
 the benchmark that times a unit and measures the buffers' coverage.
 
   Config, quick_config()   the settings: Table 5.4's model, 5.2.4's DQN, what is beyond
-  OfModel           what names one model (setting, kind, seed)
   ModelJob          one model (GNN or NN, 5.2.3's architecture, K slots) of one setting
                     and seed, trained and scored (novel_planning's ModelUnit, the unit,
                     then plans in it)
@@ -206,26 +205,21 @@ def transition_scores(model, buffer):
 
 
 @dataclasses.dataclass(frozen=True)
-class OfModel(Job):
-    """What names one model: its setting, kind and seed (`unit_name`), with the run's
-    config, staging folder (which holds its checkpoint) and log."""
+class ModelJob(Job):
+    """One latent world model of one kind for one setting and seed, trained and scored
+    (the benchmark's unit; the experiment's, `novel_planning.ModelUnit`, plans in it too),
+    with the run's config, staging folder (which holds its checkpoint) and log."""
     setting: str
     kind: str
     seed: int
     config: Config
     out_dir: str
     log: Progress
+    resume_dir: str  # where training keeps its last finished epoch (units.partial_dir)
 
     @property
     def unit(self):
         return unit_name(self.setting, self.seed, self.kind)
-
-
-@dataclasses.dataclass(frozen=True)
-class ModelJob(OfModel):
-    """One latent world model of one kind for one setting and seed, trained and scored
-    (the benchmark's unit; the experiment's, `novel_planning.ModelUnit`, plans in it too)."""
-    resume_dir: str  # where training keeps its last finished epoch (units.partial_dir)
 
     @property
     def name(self):
