@@ -11,6 +11,7 @@ placement and the same goal cell, the hinge at its kept epoch (`curves.json`), a
 affine R^2 of its agent slot on the agent's cell (`metrics.json`).
 
   python scripts/novel_negatives.py     # reads results/novel/, writes negatives.json there
+                                        # (`units`, and the revisions of this script and of the run)
 """
 import argparse
 import os
@@ -22,6 +23,7 @@ sys.path.insert(0, ROOT)
 from thesis_repro.envs.novel_rooms import SETTINGS  # noqa: E402
 from thesis_repro.experiments import novel_training  # noqa: E402
 from thesis_repro.experiments.common.json_files import read_json, write_json  # noqa: E402
+from thesis_repro.experiments.common.run_records import git_revision  # noqa: E402
 from thesis_repro.models import KINDS  # noqa: E402
 
 
@@ -55,7 +57,9 @@ def main(argv=None):
         parser.error("%s holds no finished novel run; run `run_experiments.py --experiment "
                      "novel` first" % folder)
     out = negatives(folder)
-    write_json(os.path.join(folder, "negatives.json"), out)
+    write_json(os.path.join(folder, "negatives.json"), {
+        "units": out, "git_revision": git_revision(),
+        "run_git_revision": read_json(os.path.join(folder, "run.json"))["git_revision"]})
     for unit, row in sorted(out.items()):
         print("%-34s same placement %.4f, same goal %.4f, hinge %.4f, agent R^2 %.2f" % (
             unit, row["placement_share"], row["goal_share"], row["hinge_at_kept_epoch"],
