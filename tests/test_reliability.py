@@ -144,7 +144,8 @@ def test_a_worker_killed_mid_unit_ends_the_run_in_one_line_that_names_the_unit(t
     assert "Traceback" not in err and len(err.strip().splitlines()) == 1, err
     assert "a worker process died" in err and "while it ran unit seed_" in err
     assert "run the same command again to resume" in err
-    assert _processes_of_group(driver.pid) == []  # the other worker stopped too
+    # the other worker stopped too; it may take a moment after the driver returns
+    _wait_for(lambda: _processes_of_group(driver.pid) == [], 10, "the other worker to exit")
     assert [p for p in os.listdir(str(tmp_path)) if p.startswith(".staging-5.2.3-")]
 
 
