@@ -220,6 +220,10 @@ class LatentModelConfig:
     reward_model: bool = True  # Eq 4.7 in the loss (Eq 5.3); Appendix E has no reward
     batch_norm_decay: float = 0.9  # Fig 5.6's BatchNorm, as PyTorch's momentum 0.1 (C-SWM)
     output_init: OutputInit = ZEROS  # Fig 4.2: the transition and reward MLPs' output layers
+    # Beyond the thesis (the novel scenarios' second arm, DEVIATIONS.md): the weight of a
+    # second hinge of Eq 4.6 on a negative of the same placement, the agent elsewhere
+    # (models/latent.py); 0 is the thesis's loss, its in-batch negative alone.
+    same_placement_weight: float = 0.0
     # How, not what: train on each batch's distinct images and (image, action) pairs once
     # each (models/distinct.py), the same loss and gradient; worth it where images repeat.
     distinct_rows: bool = True

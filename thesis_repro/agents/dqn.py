@@ -76,8 +76,14 @@ class ReplayBuffer(object):
 class DQNAgent(object):
     """Q-network, target network, replay and epsilon-greedy acting in TF1 graph mode."""
 
-    def __init__(self, state_dim, num_actions, config, seed):
+    def __init__(self, state_dim, num_actions, config, seed, network=None):
+        """`network(name)` makes the Q-network (and its target): by default Fig 5.4's
+        MLP (`QNetwork`), or another Sonnet module of states `[B, state_dim]` to Q
+        `[B, num_actions]` (Sec 7.2.3's GNN, `gnn_q.GNNQNetwork`)."""
         self.config, self.num_actions = config, num_actions
+        if network is None:
+            def network(name):
+                return QNetwork(config.hidden_size, num_actions, name=name)
         self.graph = tf.Graph()
         with self.graph.as_default():
             tf.set_random_seed(seed)
@@ -86,8 +92,7 @@ class DQNAgent(object):
             self.states = tf.placeholder(tf.float32, [None, state_dim], "states")
             self.actions = tf.placeholder(tf.int32, [None], "actions")
             self.rewards = tf.placeholder(tf.float32, [None], "rewards")
-            online = QNetwork(config.hidden_size, num_actions, name="q_network")
-            target = QNetwork(config.hidden_size, num_actions, name="target_network")
+            online, target = network("q_network"), network("target_network")
             self.q = online(self.states)
             self.next_states = tf.placeholder(tf.float32, [None, state_dim], "next_states")
             self.terminals = tf.placeholder(tf.float32, [None], "terminals")
@@ -156,8 +161,7 @@ def _train(agent, world, rng, log, label, scalars):
     started = time.time()
     for episode in range(config.episodes):
         epsilon = epsilon_at(episode, config)
-        state = world.vector(world.reset(
-            world.start_cell(rng) if config.exploring_starts else None))
+        state = world.vector(world.begin_episode(rng, config.exploring_starts))
         total, losses, steps = 0.0, [], 0
         for steps in range(1, config.max_steps + 1):
             action = agent.act(state, epsilon, rng)

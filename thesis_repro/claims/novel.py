@@ -10,7 +10,7 @@ thesis-setting run. No rerun of this experiment exists, so the interval alone de
 from thesis_repro.claims import sources as src
 from thesis_repro.claims.ledger import FAILS, NOT_SUPPORTED, PARTLY, PLANS, SUPPORTED, Reading
 from thesis_repro.claims.stored import Threshold
-from thesis_repro.experiments.exp_novel import summary
+from thesis_repro.experiments import novel_summary as summary
 
 SETTINGS = ("moving_goal", "moving_goal_obstacle")  # K = 2, K = 3
 SIMPLE, MULTIPLE = SETTINGS  # Ch 7's "simple environments" and "multiple objects"

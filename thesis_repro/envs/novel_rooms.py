@@ -82,12 +82,21 @@ class RoomSetting:
         return [Placement(goal, obstacle) for goal in self.training_goals for obstacle in CELLS
                 if obstacle != goal and (goal, obstacle) not in held]
 
-    def draw(self, rng):
-        """A training episode's room: its placement and start, drawn from `rng`."""
+    def draw_placement(self, rng):
+        """A training episode's placement, drawn uniformly from `rng`."""
         placements = self.training_placements()
-        placement = placements[rng.randint(len(placements))]
-        free = [c for c in placement.free_cells() if c != placement.goal]
-        return placement.room(start=free[rng.randint(len(free))])
+        return placements[rng.randint(len(placements))]
+
+    def draw(self, rng):
+        """A training episode's room: its placement, then its start, drawn from `rng`."""
+        placement = self.draw_placement(rng)
+        return placement.room(start=draw_start(placement, rng))
+
+
+def draw_start(placement, rng):
+    """A start cell of `placement`, drawn uniformly from its free cells but the goal."""
+    free = [c for c in placement.free_cells() if c != placement.goal]
+    return free[rng.randint(len(free))]
 
 
 SETTINGS = {s.name: s for s in (  # the cells: configs.NOVEL_ROOMS (DEVIATIONS.md)

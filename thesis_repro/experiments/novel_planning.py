@@ -5,25 +5,32 @@ learned latent world of each planned placement, and a model-free DQN of the real
   ModelUnit    a unit: one model trained and scored (novel_training's ModelJob), then its
                DQNs, one per planned placement (`plans`: latent_planning), and the
                model's transitions and rewards in each (`placement_transitions`)
-  BaselineJob  a unit: one model-free DQN (Fig 5.4) over the training placements, its
-               object cells as input, then run on every planned placement unchanged
+  ModelFreeJob a unit: one model-free DQN (Fig 5.4's MLP, or Sec 7.2.3's GNN) over the
+               training placements, its objects' true cells as input, then run on every
+               planned placement unchanged
+  OracleJob    a unit: the ceiling, Table 5.5's DQN in the true room of each placement
+  floor        the floor: a random policy's success, and chance for a cell accuracy
 """
 import dataclasses
 import os
 
 from thesis_repro import seeding
-from thesis_repro.agents import DQNAgent, train
-from thesis_repro.envs.novel_rooms import SETTINGS
+from thesis_repro.agents import DQNAgent, GNNQNetwork, train
+from thesis_repro.envs.novel_rooms import SETTINGS, draw_start, held_out_placements
 from thesis_repro.experiments.common.jobs import Job
 from thesis_repro.experiments.novel_training import (
     ModelJob, checkpoint_dir, new_model, placement_transitions, planned_placements, split_of,
     train_and_score, unit_name)
 from thesis_repro.experiments.latent_planning import plan_in_room
-from thesis_repro.planning import CellsWorld, value_iteration
-from thesis_repro.planning.evaluation import every_start, score
+from thesis_repro.planning import CellsWorld, DrawnPlacementsWorld, value_iteration
+from thesis_repro.planning.evaluation import every_start, random_policy, score
+from thesis_repro.planning.worlds import NODE_TYPES
 from thesis_repro.progress import Progress
 
-MODEL_FREE = "model_free"  # the agent without a model, beside the model kinds
+MODEL_FREE = "model_free"  # the agent without a model (Fig 5.4's MLP), beside the models
+MODEL_FREE_GNN = "model_free_gnn"  # Sec 7.2.3's DQN-GNN, the same agent with a GNN
+ORACLE = "oracle"  # Table 5.5's DQN in each planned placement's true room: the ceiling
+CONTROLS = (MODEL_FREE, MODEL_FREE_GNN, ORACLE)  # the agents without a learned model
 
 
 def outcome(scores):
@@ -79,39 +86,114 @@ def plans(job):
     return out
 
 
+NETWORKS = {MODEL_FREE: "mlp", MODEL_FREE_GNN: "gnn"}  # a model-free agent's Q-network
+
+
+def q_network(network, config, num_actions):
+    """`network(name)` for `DQNAgent`: Fig 5.4's MLP, or Sec 7.2.3's GNN over the nodes."""
+    if network == "mlp":
+        return None  # DQNAgent's own, Fig 5.4
+    if network != "gnn":
+        raise ValueError("a model-free agent's network is one of %s, got %r"
+                         % (sorted(NETWORKS.values()), network))
+    return lambda name: GNNQNetwork(config.hidden_size, num_actions,
+                                    len(NODE_TYPES) + 2, name=name)
+
+
+def episodes_seen(world, setting):
+    """What a `DrawnPlacementsWorld` showed in training: its episodes, the distinct
+    placements and (placement, start) pairs among them, and how many were held out."""
+    held_out = set(held_out_placements(setting))
+    return {"episodes": len(world.episodes),
+            "placements": len({p for p, _ in world.episodes}),
+            "placement_starts": len(set(world.episodes)),
+            "held_out_episodes": sum(p in held_out for p, _ in world.episodes)}
+
+
 @dataclasses.dataclass(frozen=True)
-class BaselineJob(Job):
-    """A unit: the model-free DQN of one setting and seed."""
+class ModelFreeJob(Job):
+    """A unit: one model-free DQN of one setting and seed (Fig 5.4's MLP, or Sec 7.2.3's
+    GNN), trained on the true cells of a training placement and a start cell drawn every
+    episode (`DrawnPlacementsWorld`), then run on every planned placement unchanged."""
+    setting: str
+    seed: int
+    agent: str  # one of NETWORKS
+    config: object
+    log: Progress
+
+    @property
+    def name(self):
+        return unit_name(self.setting, self.seed, self.agent)
+
+    @property
+    def cost(self):
+        return self.config.baseline.episodes * (3 if self.agent == MODEL_FREE_GNN else 1)
+
+    def __call__(self):
+        setting, dqn = SETTINGS[self.setting], self.config.baseline
+        world = DrawnPlacementsWorld(setting, draw_start, seeding.rng(
+            self.seed, "model-free placements", self.setting))
+        agent = DQNAgent(state_dim=world.vector(world.state).size,
+                         num_actions=world.maze.action_space.n, config=dqn,
+                         seed=seeding.derive_seed(self.seed, "model-free-init", self.setting,
+                                                  self.agent),
+                         network=q_network(NETWORKS[self.agent], dqn,
+                                           world.maze.action_space.n))
+        train(agent, world, seeding.rng(self.seed, "model-free", self.setting, self.agent),
+              log=self.log, label=self.name)
+        out = {"placements": {p.name: dict(acted(agent, p.room(), dqn.gamma),
+                                           split=split_of(setting, p))
+                              for p in planned_placements(self.config, setting)},
+               "episodes_seen": episodes_seen(world, setting)}
+        agent.close()
+        return out
+
+
+@dataclasses.dataclass(frozen=True)
+class OracleJob(Job):
+    """A unit: the ceiling of the planning step for one setting and seed: Table 5.5's
+    DQN, as in a latent world, but trained in the true room of each planned placement
+    (its objects' true cells, `CellsWorld`), scored as the latent-world DQNs are."""
     setting: str
     seed: int
     config: object
     log: Progress
 
     @property
-    def unit(self):
-        return unit_name(self.setting, self.seed, MODEL_FREE)
-
-    @property
     def name(self):
-        return self.unit
+        return unit_name(self.setting, self.seed, ORACLE)
 
     @property
     def cost(self):
-        return self.config.baseline.episodes
+        return self.config.planning.dqn.episodes * len(
+            planned_placements(self.config, SETTINGS[self.setting]))
 
     def __call__(self):
-        setting, dqn = SETTINGS[self.setting], self.config.baseline
-        first = setting.training_placements()[0].room()
-        world = CellsWorld(first, rooms=setting.draw)  # a drawn room every episode
+        setting, dqn = SETTINGS[self.setting], self.config.planning.dqn
+        return {"placements": {p.name: dict(self.planned(p, dqn), split=split_of(setting, p))
+                               for p in planned_placements(self.config, setting)}}
+
+    def planned(self, placement, dqn):
+        room = placement.room()
+        world = CellsWorld(room)
         agent = DQNAgent(state_dim=world.vector(world.state).size,
-                         num_actions=first.action_space.n, config=dqn,
-                         seed=seeding.derive_seed(self.seed, "model-free-init", self.setting))
-        train(agent, world, seeding.rng(self.seed, "model-free", self.setting), log=self.log,
-              label=self.unit)
-        out = {p.name: dict(acted(agent, p.room(), dqn.gamma), split=split_of(setting, p))
-               for p in planned_placements(self.config, setting)}
+                         num_actions=room.action_space.n, config=dqn,
+                         seed=seeding.derive_seed(self.seed, "oracle-init", self.setting,
+                                                  placement.name))
+        train(agent, world, seeding.rng(self.seed, "oracle", self.setting, placement.name),
+              log=self.log, label="%s %s" % (self.name, placement.name))
+        out = acted(agent, room, dqn.gamma)
         agent.close()
         return out
+
+
+def floor(config, setting):
+    """`{placement: ...}`: a uniformly random policy's success and shortest-path rates
+    from every start cell (exact, `random_policy`), and chance for a cell accuracy (one
+    of the placement's free cells), on every planned placement of `setting`."""
+    return {p.name: dict(random_policy(p.room(), p.room().max_steps),
+                         cell_chance=1.0 / len(p.free_cells()), split=split_of(setting, p))
+            for p in planned_placements(config, setting)}
 
 
 def acted(agent, room, gamma):

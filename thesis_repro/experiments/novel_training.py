@@ -22,12 +22,13 @@ import numpy as np
 from thesis_repro import configs, seeding
 from thesis_repro.envs.experience import gather
 from thesis_repro.envs.minigrid import TILE
-from thesis_repro.envs.novel_rooms import SETTINGS, held_out_placements
+from thesis_repro.envs.novel_rooms import (CELLS, SETTINGS, Placement, draw_start,
+                                           held_out_placements)
 from thesis_repro.experiments import latent_planning
 from thesis_repro.experiments.common.jobs import Job
 from thesis_repro.models.cell_accuracy import accuracy, rollout_accuracies
 from thesis_repro.models.evaluation import reward_scores
-from thesis_repro.models.latent import TERMS, LatentWorldModel
+from thesis_repro.models.latent import LatentWorldModel
 from thesis_repro.models.ranking import ranking_metrics
 from thesis_repro.models.representation import affine_r2
 from thesis_repro.progress import Progress
@@ -111,10 +112,55 @@ def held_out_buffer(setting, episodes, seed):
 
     def room(episode):
         placement = placements[episode % len(placements)]
-        free = [c for c in placement.free_cells() if c != placement.goal]
-        return _Episode(placement.room(start=free[rng.randint(len(free))]))
+        return _Episode(placement.room(start=draw_start(placement, rng)))
     return gather(room, episodes, seeding.rng(seed, "experience", setting.name, "held-out"),
                   info_keys=INFO)
+
+
+def _placement_of(goal, obstacle):
+    """The `Placement` of a buffer row's `goal` and `obstacle` columns ((-1, -1): none)."""
+    obstacle = tuple(int(v) for v in obstacle)
+    return Placement(tuple(int(v) for v in goal), None if obstacle == (-1, -1) else obstacle)
+
+
+def _images_of(placement):
+    """`[len(CELLS), H, W, 3]`: the placement's image with the agent on each cell (black
+    on the obstacle's cell, where it cannot stand and no negative is drawn)."""
+    room = placement.room()
+    blank = np.zeros_like(room.observation_at(placement.goal))
+    return np.stack([blank if c == placement.obstacle else room.observation_at(c)
+                     for c in CELLS])
+
+
+class SamePlacementNegatives(object):
+    """The second arm's negatives (beyond the thesis): for each row of a buffer, the image
+    of the row's own placement with the agent on another of its free cells than the
+    row's next one, so that `z~` differs from `z_{t+1}` in the agent alone.
+
+    Every image of every placement the buffer shows is rendered once, up front; a batch's
+    cells are then drawn from the training stream (`images(index, rng)`).
+    """
+
+    def __init__(self, buffer):
+        keys = [_placement_of(g, o) for g, o in zip(buffer["goal"], buffer["obstacle"])]
+        placements = sorted(set(keys), key=lambda p: p.name)
+        number = {p: i for i, p in enumerate(placements)}
+        self.placement_rows = np.array([number[p] for p in keys])
+        self.table = np.stack([_images_of(p) for p in placements])  # [P, cells, H, W, 3]
+        # Per row, the cells a negative may show: its placement's free cells but its next.
+        choices = [[CELLS.index(c) for c in p.free_cells() if c != tuple(int(v) for v in a)]
+                   for p, a in zip(keys, buffer["agent_pos"])]
+        self.counts = np.array([len(c) for c in choices])
+        self.choices = np.array([c + [c[0]] * (len(CELLS) - len(c)) for c in choices])
+
+    def cells(self, index, rng):
+        """The index into `CELLS` of each row's negative agent cell, drawn from `rng`."""
+        pick = np.floor(rng.uniform(size=len(index)) * self.counts[index]).astype(int)
+        return self.choices[index, pick]
+
+    def images(self, index, rng):
+        """`[len(index), H, W, 3]` uint8: each row's negative."""
+        return self.table[self.placement_rows[index], self.cells(index, rng)]
 
 
 def same_placement_shares(buffer):
@@ -254,12 +300,16 @@ def train_and_score(job):
         config.latent.epochs))
     model = new_model(config, setting, job.kind, seeding.derive_seed(
         job.seed, "init", job.setting, job.kind))
+    negatives = (SamePlacementNegatives(train) if config.latent.same_placement_weight > 0
+                 else None)  # the second arm's
     try:
         history = model.fit(train, config.latent.epochs, seeding.derive_seed(
             job.seed, "batches", job.setting, job.kind),
             best_dir=checkpoint_dir(job.out_dir, job.unit), resume_dir=job.resume_dir,
             log=job.log, label=job.name,
-            summary_dir=os.path.join(job.out_dir, "tensorboard", job.unit))
+            summary_dir=os.path.join(job.out_dir, "tensorboard", job.unit),
+            negatives=negatives)
+        terms = model.terms
         objects = OBJECTS[:setting.objects]
         scores = {
             "seen": transition_scores(model, seen), "held_out": transition_scores(model, novel),
@@ -269,7 +319,7 @@ def train_and_score(job):
         }
     finally:
         model.close()
-    return {"curves": {term: history[term] for term in TERMS},
+    return {"curves": {term: history[term] for term in terms},
             "metrics": dict(scores, best_epoch=history["best_epoch"],
                             seconds_per_epoch=float(np.mean(history["seconds"]))),
             "coverage": coverage(train, setting), "samples": len(train["actions"])}

@@ -29,6 +29,7 @@ from thesis_repro.sessions import GATE_GRAPH, session_config
 from thesis_repro.summaries import ScalarWriter
 
 TERMS = ("total", "positive", "hinge", "reward")  # Eq 5.3 and its parts (Fig 6.15, 6.19)
+SAME_PLACEMENT = "hinge_same_placement"  # the second arm's second hinge (beyond the thesis)
 EVAL_BATCH = 512  # images encoded at once outside training
 LOG_SECONDS = 60.0  # a progress line at least this often (and at every tenth of the epochs)
 
@@ -56,6 +57,9 @@ class LatentWorldModel(Checkpointed):
             self.actions = tf.placeholder(tf.int32, [None], "actions")
             self.rewards = tf.placeholder(tf.float32, [None], "rewards")
             self.negative_order = tf.placeholder(tf.int32, [None], "negative_order")
+            self.same_placement = (  # the second arm's negatives: z_t of these images
+                tf.placeholder(tf.uint8, (None,) + tuple(image_shape), "same_placement")
+                if config.same_placement_weight > 0 else None)
             self.distinct = (distinct_batch_placeholders(image_shape)
                              if config.distinct_rows else None)  # training's inputs then
             self.extractor = ObjectExtractor(config.n_slots, config.extractor_channels, tile,
@@ -65,7 +69,8 @@ class LatentWorldModel(Checkpointed):
                                                   config.hidden_size, config.action_nodes,
                                                   config.output_init)
             self.reward = reward if config.reward_model else None
-            self.terms = TERMS if config.reward_model else TERMS[:3]
+            self.terms = (TERMS if config.reward_model else TERMS[:3]) + (
+                (SAME_PLACEMENT,) if self.same_placement is not None else ())
             self._build_training()
             self._build_inference()
             self.saver = tf.train.Saver(self.model_variables, max_to_keep=1,
@@ -118,12 +123,25 @@ class LatentWorldModel(Checkpointed):
         if self.reward is not None:
             reward = reward_loss(per_row(self.reward), self.rewards)  # Eq 4.7
             self.losses.update(reward=reward, total=reward + positive + hinge)  # Eq 5.3
+        if self.same_placement is not None:  # beyond the thesis: the second hinge
+            self._add_same_placement_hinge(z, delta, z_next)
         # Every variable so far is the model's (BatchNorm's moving statistics included);
         # Adam's come next.
         self.model_variables = tf.global_variables()
         with tf.control_dependencies(tf.get_collection(tf.GraphKeys.UPDATE_OPS)):  # BatchNorm
             self.train_op = tf.train.AdamOptimizer(config.learning_rate, name="adam").minimize(
                 self.losses["total"], gate_gradients=GATE_GRAPH)
+
+    def _add_same_placement_hinge(self, z, delta, z_next):
+        """The second arm's loss: Eq 5.3 plus `w * max(0, gamma - L_neg)` of a negative of
+        the row's own placement with the agent on another cell (`same_placement`, encoded
+        as a third connection with its own batch statistics, after the other two)."""
+        with tf.control_dependencies(tf.get_collection(tf.GraphKeys.UPDATE_OPS)):
+            _, same = self._encode(self.same_placement, True)
+        _, hinge = contrastive_terms(z, delta, z_next, same, self.config.margin,
+                                     self.config.loss, self.config.sigma)
+        self.losses[SAME_PLACEMENT] = hinge
+        self.losses["total"] += self.config.same_placement_weight * hinge
 
     def _build_inference(self):
         """Evaluation mode: BatchNorm with its moving statistics, nothing updated."""
@@ -135,9 +153,15 @@ class LatentWorldModel(Checkpointed):
         if self.reward is not None:
             self.predicted_rewards = self.reward(self.given_latents, self.actions)
 
-    def train_epoch(self, data, rng):
+    def train_epoch(self, data, rng, negatives=None):
         """One pass over `data` in the order `rng` draws, each batch's negatives a permutation
-        of the batch from `rng`; returns each term's mean over batches."""
+        of the batch from `rng` (and, for the second arm, `negatives.images(index, rng)`:
+        images of each row's placement with the agent elsewhere); returns each term's
+        mean over batches."""
+        if (negatives is None) != (self.same_placement is None):
+            raise ValueError("same-placement negatives are given exactly when the config's "
+                             "same_placement_weight is above 0 (it is %r)"
+                             % self.config.same_placement_weight)
         order = rng.permutation(len(data["actions"]))
         sums = dict.fromkeys(self.terms, 0.0)
         size = self.config.batch_size
@@ -145,6 +169,8 @@ class LatentWorldModel(Checkpointed):
         for start in starts:
             index = order[start:start + size]
             feed = self.batch_feed(data, index, rng.permutation(len(index)))
+            if negatives is not None:
+                feed[self.same_placement] = negatives.images(index, rng)
             losses, _ = self.session.run([self.losses, self.train_op], feed)
             for term in self.terms:
                 sums[term] += float(losses[term])
@@ -166,13 +192,13 @@ class LatentWorldModel(Checkpointed):
         return feed
 
     def fit(self, data, epochs, seed, best_dir, resume_dir=None, log=None, label="",
-            summary_dir=None):
+            summary_dir=None, negatives=None):
         """Train for `epochs`, keeping the lowest-training-loss model in `best_dir` (Sec 6.4).
 
         Epoch `e` draws from the stream `seeding.rng(seed, 'epoch', e)`. With `resume_dir`,
         the full training state (weights, BatchNorm statistics, Adam) and the history are
         kept there after every epoch, a later call resumes after the last finished one, and
-        the folder is removed at the end.
+        the folder is removed at the end. `negatives`: the second arm's (`train_epoch`).
 
         Returns the per-epoch mean of each term, seconds per epoch and the best epoch;
         the model is left at the best epoch's weights.
@@ -190,7 +216,7 @@ class LatentWorldModel(Checkpointed):
                     scalars.write(epoch, {t: history[t][epoch - 1] for t in self.terms})
                     continue
                 tick = time.time()
-                losses = self.train_epoch(data, seeding.rng(seed, "epoch", epoch))
+                losses = self.train_epoch(data, seeding.rng(seed, "epoch", epoch), negatives)
                 self._record(history, losses, time.time() - tick, best_dir)
                 scalars.write(epoch, losses)
                 resume.keep(self.resume_saver, self.session, resume_dir, history)

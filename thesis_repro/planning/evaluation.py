@@ -136,3 +136,25 @@ def optimal_return(maze, v_star, gamma):
         total += maze.reward(after)
         cell = after
     raise ValueError("the target cannot be reached from the start")
+
+
+def random_policy(maze, cap):
+    """The floor: a policy that draws every action uniformly, from every free non-target
+    cell that can reach the target (as `every_start`), exactly, by the probabilities of
+    reaching the target within `t` steps, `p_t(c) = mean_a p_{t-1}(move(c, a))`.
+
+    Returns the mean over those cells of the chance of reaching the target within `cap`
+    steps (`success_rate`) and of reaching it by a shortest path (`optimal_path_rate`:
+    within its length, as it cannot be reached sooner).
+    """
+    shortest = shortest_path_lengths(maze)
+    cells = [c for c in maze.free_cells() if c != maze.target and shortest[c] is not None]
+    actions = range(maze.action_space.n)
+    reached = {c: float(c == maze.target) for c in maze.free_cells()}  # p_0
+    by_steps = [reached]
+    for _ in range(cap):
+        reached = {c: 1.0 if c == maze.target else float(np.mean(
+            [reached[maze.move(c, a)] for a in actions])) for c in reached}
+        by_steps.append(reached)
+    return {"success_rate": float(np.mean([by_steps[cap][c] for c in cells])),
+            "optimal_path_rate": float(np.mean([by_steps[shortest[c]][c] for c in cells]))}

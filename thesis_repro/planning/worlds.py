@@ -1,8 +1,9 @@
 """The worlds a DQN can learn in: the true grid, or a learned model standing in for it.
 
-Every world answers `reset(cell)`, `step(action) -> (state, reward, terminal)`,
-`start_cell(rng)`, `state_at(cell)`, `vector(state)` and `position()`, so the agents of
-Sec 5.2.2 and 5.2.4 differ only in what they step:
+Every world answers `begin_episode(rng, exploring_starts)`, `reset(cell)`,
+`step(action) -> (state, reward, terminal)`, `start_cell(rng)`, `state_at(cell)`,
+`vector(state)` and `position()`, so the agents of Sec 5.2.2 and 5.2.4 differ only in
+what they step:
 
 | world | state | steps with |
 |---|---|---|
@@ -11,6 +12,7 @@ Sec 5.2.2 and 5.2.4 differ only in what they step:
 | `EncodedWorld` (5.2.4) | latent slots `E(o)` of the real image | MiniGrid itself (Eq 5.2) |
 | `LatentWorld` (5.2.4) | latent slots, from `E(o_0)` on | a learned `LatentWorldModel` |
 | `CellsWorld` (beyond) | the true cells of a room's objects | MiniGrid itself (Eq 5.2) |
+| `DrawnPlacementsWorld` (beyond) | the same, a placement drawn every episode | MiniGrid itself |
 """
 import dataclasses
 
@@ -41,6 +43,11 @@ class World(object):
         """The state with the agent on `cell` (default: the maze's start)."""
         self.state = self.state_at(self.maze.start if cell is None else cell)
         return self.state
+
+    def begin_episode(self, rng, exploring_starts):
+        """An episode's first state: on a start cell drawn from `rng` (exploring starts),
+        or on the maze's start. The one place a DQN's episode begins (`agents.dqn`)."""
+        return self.reset(self.start_cell(rng) if exploring_starts else None)
 
     @staticmethod
     def vector(state):
@@ -218,28 +225,20 @@ class LatentWorld(ModelStepped, EncodedWorld):
         return tuple(cells[int(np.argmin(distances))])
 
 
+NODE_TYPES = ("agent", "goal", "obstacle")  # a CellsWorld node's type, one-hot
+
+
 class CellsWorld(World):
     """A room of Environment 2 seen as its objects' true cells (beyond the thesis: the
-    model-free baseline of the novel scenarios). The state is `[goal, (obstacle,) agent]`
-    as (x, y) rows, the agent last; MiniGrid moves the agent, Eq 5.2 rewards it.
-
-    `rooms` (optional) draws the room of every exploring start: `rooms(rng)` returns a
-    `MiniGridMaze`, so one DQN trains over many placements; without it the world keeps
-    `room`.
+    model-free agents of the novel scenarios and the oracle). The state is `[goal,
+    (obstacle,) agent]` as (x, y) rows, the agent last; MiniGrid moves the agent, Eq 5.2
+    rewards it. The DQN sees each node as its type (one-hot over `NODE_TYPES`) and its
+    cell (`vector`), so a network over nodes can tell them apart in any order.
     """
-
-    def __init__(self, room, rooms=None):
-        self.rooms = rooms
-        super(CellsWorld, self).__init__(room)
 
     def state_at(self, cell):
         objects = [self.maze.target] + ([self.maze.obstacle] if self.maze.obstacle else [])
         return np.array(objects + [tuple(cell)], np.float32)
-
-    def start_cell(self, rng):
-        if self.rooms is not None:
-            self.maze = self.rooms(rng)
-        return super(CellsWorld, self).start_cell(rng)
 
     def step(self, action):
         after = self.maze.move(tuple(int(v) for v in self.state[-1]), action)
@@ -248,7 +247,47 @@ class CellsWorld(World):
 
     @staticmethod
     def vector(state):
-        return np.asarray(state, np.float32).ravel()
+        """`[N * (types + 2)]`: per node, its type one-hot then its (x, y) cell."""
+        return typed_nodes(state).ravel()
+
+
+def typed_nodes(state):
+    """A `CellsWorld` state `[N, 2]` -> `[N, len(NODE_TYPES) + 2]`: each node's type
+    (goal, obstacle when N = 3, agent last) one-hot, then its cell."""
+    state = np.asarray(state, np.float32)
+    types = ["goal"] + ["obstacle"] * (len(state) - 2) + ["agent"]
+    one_hot = np.eye(len(NODE_TYPES), dtype=np.float32)[[NODE_TYPES.index(t) for t in types]]
+    return np.concatenate([one_hot, state], axis=1)
+
+
+class DrawnPlacementsWorld(CellsWorld):
+    """The true cells of a room whose placement is drawn anew at every episode (the
+    model-free agents' training on a novel-rooms setting): each `begin_episode` draws a
+    training placement, then a start cell of it, from the world's own stream `rng`,
+    whatever the DQN's exploring starts say; `episodes` records each (placement, start).
+
+    Args:
+      setting: an `envs.novel_rooms.RoomSetting` (its `draw_placement`).
+      draw_start: `draw_start(placement, rng)`, a start cell of a placement.
+      rng: the stream of placements and starts.
+    """
+
+    def __init__(self, setting, draw_start, rng):
+        self.setting, self._draw_start, self._rng = setting, draw_start, rng
+        self.episodes = []
+        super(DrawnPlacementsWorld, self).__init__(setting.training_placements()[0].room())
+
+    def begin_episode(self, rng, exploring_starts):
+        del rng, exploring_starts  # the world draws every episode's room and start itself
+        placement = self.setting.draw_placement(self._rng)
+        start = self._draw_start(placement, self._rng)
+        self.maze = placement.room(start=start)
+        self.episodes.append((placement, start))
+        return self.reset(start)
+
+    def start_cell(self, rng):
+        raise TypeError("a DrawnPlacementsWorld draws each episode's start itself, in "
+                        "begin_episode; start_cell would draw in the last episode's room")
 
 
 class Replayed(object):
@@ -265,6 +304,9 @@ class Replayed(object):
 
     def start_cell(self, rng):
         return self.world.start_cell(rng)
+
+    def begin_episode(self, rng, exploring_starts):
+        return self.reset(self.start_cell(rng) if exploring_starts else None)
 
     def vector(self, state):
         return self.world.vector(state)

@@ -9,16 +9,17 @@ K = 3) and each of five seeds:
   episodes of training placements and of the held-out ones, apart (`novel_training.py`);
 - in each one's latent world, a 5.2.4 DQN for every held-out placement and five training
   ones, scored in the real room from every start against that placement's exact V*;
-- a model-free DQN (Fig 5.4) trained in the real room on the training placements with the
-  objects' true cells as input, run on the same placements without training
-  (`novel_planning.py`).
+- the agents without a learned model it is read against (the model-free DQNs, the
+  oracle, the floor) are the experiment `novel_controls`; the second objective arm is
+  `novel_same_placement`.
 
 Output under `out_dir`:
   curves.json         per model, the per-epoch loss terms
   checkpoints/        the models' best epochs (not committed)
   tensorboard/        the curves and the DQNs' episodes (not committed: about 12 MB)
   metrics.json        per setting, seed and model: its scores and its DQNs' per placement,
-                      the model-free DQN's; `over_seeds` and each seed's own value of
+                      (a run before the controls moved out also holds the old
+                      model-free DQN's); `over_seeds` and each seed's own value of
                       those numbers, `per_seed` (summary.py)
   summary.md          the README's questions as tables, over seeds
   fig_novel_*.png     the same as figures (figures.py)
@@ -30,10 +31,11 @@ from thesis_repro import configs, seeding
 from thesis_repro.experiments import RECORDS
 from thesis_repro.experiments.common import units
 from thesis_repro.experiments.common.json_files import write_json
-from thesis_repro.experiments.exp_novel import figures, summary
+from thesis_repro.experiments import novel_summary as summary
+from thesis_repro.experiments.exp_novel import figures
 from thesis_repro.experiments.novel_training import (  # noqa: F401  (Config, quick_config:
     Config, quick_config, unit_name)  # the driver's protocol)
-from thesis_repro.experiments.novel_planning import MODEL_FREE, BaselineJob, ModelUnit
+from thesis_repro.experiments.novel_planning import ModelUnit
 from thesis_repro.models import KINDS
 
 EXPERIMENT_ID = "novel"
@@ -47,9 +49,9 @@ def seeds(config, seed):
 
 def unit_names(config, seed):
     """What `--only` may name: one model of one setting and seed with its DQNs (e.g.
-    `moving_goal/seed_1/gnn`), or a setting's model-free DQN (`.../model_free`)."""
-    return [name for setting in config.settings for s in seeds(config, seed)
-            for name in [unit_name(setting, s, a) for a in KINDS + (MODEL_FREE,)]]
+    `moving_goal/seed_1/gnn`). The model-free agents are `novel_controls`'."""
+    return [unit_name(setting, s, kind) for setting in config.settings
+            for s in seeds(config, seed) for kind in KINDS]
 
 
 def check_inputs(context):
@@ -69,10 +71,7 @@ def model_jobs(context):
 def run(context):
     config = context.config
     models = units.run_units(context, model_jobs(context))
-    agents = units.run_units(context, [
-        BaselineJob(setting=setting, seed=s, config=config, log=context.log)
-        for setting in config.settings for s in seeds(config, context.seed)])
-    metrics = summary.metrics_of(models, agents)
+    metrics = summary.metrics_of(models, agents=None)  # the controls: novel_controls
     metrics.update(over_seeds=summary.over_seeds(metrics, config),
                    per_seed=summary.per_seed(metrics, config))
     write_json(os.path.join(context.out_dir, "curves.json"),

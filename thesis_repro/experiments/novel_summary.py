@@ -38,7 +38,7 @@ def metrics_of(models, agents):
     for job in models.jobs:
         seed = metrics.setdefault(job.setting, {}).setdefault("seed_%d" % job.seed, {})
         seed[job.kind] = dict(models[job]["metrics"], planning=models[job]["planning"])
-    for job in agents.jobs:
+    for job in (agents.jobs if agents is not None else ()):
         seed = metrics.setdefault(job.setting, {}).setdefault("seed_%d" % job.seed, {})
         seed[MODEL_FREE] = agents[job]
     return metrics
