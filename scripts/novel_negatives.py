@@ -36,7 +36,8 @@ def negatives(folder):
     for setting in record["config"]["settings"]:
         for seed in record["seeds"]:
             shares = novel_training.same_placement_shares(novel_training.training_buffer(
-                SETTINGS[setting], episodes[setting], seed, "train"))
+                SETTINGS[setting], episodes[setting], seed, "train"),
+                record["config"]["latent"]["batch_size"])
             for kind in KINDS:
                 unit = novel_training.unit_name(setting, seed, kind)
                 scores = metrics[setting]["seed_%d" % seed][kind]

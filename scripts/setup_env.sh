@@ -3,7 +3,8 @@
 # Idempotent: an existing, complete environment is reused.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-PY37="${THESIS_REPRO_PYTHON:-/root/.pyenv/versions/3.7.16/bin/python3.7}"
+PYENV_ROOT_DIR="$(pyenv root 2>/dev/null || echo "${PYENV_ROOT:-$HOME/.pyenv}")"
+PY37="${THESIS_REPRO_PYTHON:-$PYENV_ROOT_DIR/versions/3.7.16/bin/python3.7}"
 VENV=.venv
 STAMP="$VENV/.installed-$(sha1sum requirements.txt setup.py | sha1sum | cut -c1-12)"
 

@@ -24,7 +24,7 @@ portable_numerics.switch_on()
 # own, so that either worker can build them; the others build on each other in one folder,
 # group `quick`.
 OWN_GROUP = ("quick_output_init", "quick_output_init_latent", "quick_reward_cause",
-             "quick_novel")
+             "quick_novel", "quick_novel_controls", "quick_novel_same_placement")
 
 
 def quick_group(fixture):
@@ -166,6 +166,16 @@ def quick_reward_cause(tmp_path_factory):
 @pytest.fixture(scope="session")
 def quick_novel(tmp_path_factory):
     return quick_run(tmp_path_factory.mktemp("quick"), "novel")  # its own models
+
+
+@pytest.fixture(scope="session")
+def quick_novel_controls(tmp_path_factory):
+    return quick_run(tmp_path_factory.mktemp("quick"), "novel_controls")  # no models
+
+
+@pytest.fixture(scope="session")
+def quick_novel_same_placement(tmp_path_factory):
+    return quick_run(tmp_path_factory.mktemp("quick"), "novel_same_placement")  # its own
 
 
 SWEEP = ["--experiment", "5.2.1", "--quick", "--seeds", "1-2"]  # stored in results/quick/seeds

@@ -374,33 +374,48 @@ def test_every_decimal_of_a_readme_claims_section_is_a_ledger_number_or_quoted(l
             "%r): %s" % (experiment, QUOTED, unmatched))
 
 
-def _novel(gaps, gnn=(0.97, 0.97)):
+LEARNED = (5, 0.97)  # a kind that learned the agent: R^2 >= 0.9 in 5 of 5 seeds, accuracy
+FLOOR = (0, 0.04)  # one that did not: no seed, one-step accuracy at chance (1 of 25 cells)
+
+
+def _novel(gaps, gnn=(0.97, 0.97), oracle=(1.0, 1.0), gate=(LEARNED, LEARNED)):
     """A hand-made novel reading: per setting (K = 2, K = 3) the paired interval and mean
-    of GNN - NN and GNN - model-free, `(low, mean, high)`, and the GNN's held-out success."""
+    of GNN - NN, GNN - model-free and DQN-GNN - MLP, `(low, mean, high)`, the GNN's and
+    the oracle's held-out success, and the gate's numbers of both kinds, `(seeds with the
+    agent slot's R^2 >= 0.9 of 5, held-out one-step agent accuracy)`."""
     from thesis_repro.claims import novel
     numbers = {}
-    for setting, success in zip(novel.SETTINGS, gnn):
-        numbers["%s gnn mean" % setting] = success
-        for versus in ("nn", "model_free"):
-            low, mean, high = gaps[versus][novel.SETTINGS.index(setting)]
+    for index, setting in enumerate(novel.SETTINGS):
+        numbers["%s gnn mean" % setting] = gnn[index]
+        numbers["%s oracle mean" % setting] = oracle[index]
+        for versus in ("nn", "model_free", "mlp"):
+            low, mean, high = gaps.get(versus, (CONTAINS, CONTAINS))[index]
             name = "%s gnn - %s" % (setting, versus)
             numbers.update({name + " ci low": low, name + " mean": mean, name + " ci high": high})
+        for kind in novel.KINDS:
+            seeds, accuracy = gate[index]
+            numbers.update({"%s gate %s r2 seeds" % (setting, kind): seeds,
+                            "%s gate %s seeds" % (setting, kind): 5,
+                            "%s gate %s accuracy" % (setting, kind): accuracy})
     return ledger.Reading(ours="", numbers=numbers)
 
 
 ABOVE, CONTAINS, BELOW = (0.1, 0.2, 0.3), (-0.1, 0.05, 0.2), (-0.3, -0.2, -0.1)
+NARROW = (-0.04, 0.0, 0.03)  # within +-0.05: no benefit, shown
 
 
 @pytest.mark.parametrize("judge, nn, model_free, gnn, verdict", [
     ("gnn_beneficial", (CONTAINS, ABOVE), (CONTAINS, CONTAINS), (0.97, 0.97), "supported"),
     ("gnn_beneficial", (ABOVE, CONTAINS), (CONTAINS, CONTAINS), (0.97, 0.97), "partly"),
     ("gnn_beneficial", (ABOVE, BELOW), (CONTAINS, CONTAINS), (0.97, 0.97), "not supported"),
-    ("no_benefit", (CONTAINS, ABOVE), (CONTAINS, CONTAINS), (0.97, 0.97), "supported"),
+    ("no_benefit", (NARROW, ABOVE), (CONTAINS, CONTAINS), (0.97, 0.97), "supported"),
+    ("no_benefit", (CONTAINS, ABOVE), (CONTAINS, CONTAINS), (0.97, 0.97), "partly"),
     ("no_benefit", (ABOVE, CONTAINS), (CONTAINS, CONTAINS), (0.97, 0.97), "not supported"),
     ("no_benefit", (BELOW, CONTAINS), (CONTAINS, CONTAINS), (0.97, 0.97), "partly"),
-    ("no_clear_benefit", (CONTAINS, CONTAINS), (ABOVE, ABOVE), (0.97, 0.97), "supported"),
-    ("no_clear_benefit", (CONTAINS, ABOVE), (ABOVE, ABOVE), (0.97, 0.97), "not supported"),
-    ("no_clear_benefit", (BELOW, CONTAINS), (ABOVE, ABOVE), (0.97, 0.97), "partly"),
+    ("no_clear_benefit", (NARROW, NARROW), (ABOVE, ABOVE), (0.97, 0.97), "supported"),
+    ("no_clear_benefit", (CONTAINS, NARROW), (ABOVE, ABOVE), (0.97, 0.97), "partly"),
+    ("no_clear_benefit", (NARROW, ABOVE), (ABOVE, ABOVE), (0.97, 0.97), "not supported"),
+    ("no_clear_benefit", (BELOW, NARROW), (ABOVE, ABOVE), (0.97, 0.97), "partly"),
     ("generalises", (CONTAINS, CONTAINS), (ABOVE, ABOVE), (0.97, 0.95), "supported"),
     ("generalises", (CONTAINS, CONTAINS), (ABOVE, ABOVE), (0.97, 0.94), "partly"),
     ("generalises", (CONTAINS, CONTAINS), (CONTAINS, CONTAINS), (0.97, 0.97), "partly"),
@@ -408,11 +423,48 @@ ABOVE, CONTAINS, BELOW = (0.1, 0.2, 0.3), (-0.1, 0.05, 0.2), (-0.3, -0.2, -0.1)
 ])
 def test_the_novel_rules_read_where_the_paired_interval_lies(judge, nn, model_free, gnn,
                                                             verdict):
-    """7t (K = 3), 7v (K = 2), 7r (both) on GNN - NN, 7u on the GNN's success and GNN -
-    model-free: each verdict of each rule, on intervals above, around and below 0."""
+    """7t (K = 3), 7v (K = 2), 7r (both) on GNN - NN, 7u on the GNN's success against the
+    oracle's and GNN - model-free: each verdict of each rule, on intervals above, around
+    and below 0, and "no benefit" only where the interval lies within +-0.05."""
     from thesis_repro.claims import novel
     reading = _novel({"nn": nn, "model_free": model_free}, gnn)
     assert getattr(novel, judge)(reading) == verdict
+
+
+@pytest.mark.parametrize("judge", ["gnn_beneficial", "no_benefit", "no_clear_benefit"])
+def test_a_gnn_against_nn_verdict_at_the_floor_is_not_testable(judge):
+    """Models that learned no agent (the in-batch arm's): whatever the interval says."""
+    from thesis_repro.claims import novel
+    for gaps in ((NARROW, NARROW), (ABOVE, ABOVE), (BELOW, BELOW)):
+        assert getattr(novel, judge)(_novel({"nn": gaps}, gate=(FLOOR, FLOOR))) == \
+            "not testable here"
+
+
+def test_the_gate_needs_four_seeds_and_the_held_out_accuracy_of_both_kinds():
+    from thesis_repro.claims import novel
+    for gate, testable in [((4, 0.9), True), ((3, 0.99), False), ((5, 0.89), False)]:
+        reading = _novel({"nn": (NARROW, NARROW)}, gate=(gate, gate))
+        assert novel.learned_the_agent(reading, novel.SIMPLE) == testable
+        assert (novel.no_benefit(reading) != "not testable here") == testable
+    one = _novel({"nn": (NARROW, NARROW)}, gate=(LEARNED, FLOOR))  # only K = 2 learned it
+    assert novel.no_clear_benefit(one) == "partly"  # K = 3 untested: no "both settings"
+    assert novel.gnn_beneficial(one) == "not testable here"
+
+
+def test_7u_reads_the_gnns_success_against_the_oracles():
+    from thesis_repro.claims import novel
+    gaps = {"model_free": (ABOVE, ABOVE)}
+    assert novel.generalises(_novel(gaps, gnn=(0.9, 0.9), oracle=(0.94, 0.94))) == "supported"
+    assert novel.generalises(_novel(gaps, gnn=(0.9, 0.9), oracle=(1.0, 1.0))) == "partly"
+    assert novel.generalises(_novel(gaps, gnn=(0.4, 0.4), oracle=(1.0, 1.0))) == "not supported"
+
+
+@pytest.mark.parametrize("mlp, verdict", [((ABOVE, ABOVE), "supported"),
+                                          ((ABOVE, CONTAINS), "partly"),
+                                          ((CONTAINS, BELOW), "not supported")])
+def test_the_dqn_gnn_row_reads_its_paired_interval_against_the_mlp(mlp, verdict):
+    from thesis_repro.claims import novel
+    assert novel.dqn_gnn_generalises(_novel({"mlp": mlp})) == verdict
 
 
 def test_an_imagined_path_enters_a_wall_where_a_point_rounds_to_one():
@@ -462,3 +514,31 @@ def test_a_link_to_a_section_that_does_not_name_its_claim_is_found(tmp_path):
                                 claim("6.1c", "x/README.md"), claim("6.1d", "y/README.md")],
                                str(tmp_path))
     assert found == [("6.1b", link), ("6.1c", "x/README.md"), ("6.1d", "y/README.md")]
+
+
+def test_a_readme_that_reads_a_missing_file_stops_the_ledger_in_one_line(tmp_path, capsys):
+    """The READMEs are rendered last: a template whose file is gone names it, in one line,
+    and neither the ledger's folder nor any README is changed."""
+    from conftest import refused
+    quick = tmp_path / "quick"
+    shutil.copytree(os.path.join(STORED, "quick"), str(quick))
+    (quick / "E" / "README.md.j2").write_text('{{ stored("E/gone.json")["x"] }}\n')
+    (quick / "E" / "README.md").write_text("as it was\n")
+    before = (quick / "claims" / "CLAIMS.md").read_text()
+    err = refused(capsys, ["--experiment", "claims", "--quick", "--inputs", str(quick),
+                           "--out", str(quick), "--overwrite"])
+    assert "cannot read E/gone.json: it is missing" in err and "README" in err
+    assert (quick / "claims" / "CLAIMS.md").read_text() == before
+    assert (quick / "E" / "README.md").read_text() == "as it was\n"
+
+
+def test_a_damaged_file_is_named_by_the_claim_that_cannot_read_it(tmp_path, capsys):
+    from conftest import refused
+    quick = tmp_path / "quick"
+    shutil.copytree(os.path.join(STORED, "quick"), str(quick))
+    damaged = quick / "5.2.2" / "metrics.json"
+    damaged.write_text(damaged.read_text()[:100])  # cut short
+    err = refused(capsys, ["--experiment", "claims", "--quick", "--inputs", str(quick),
+                           "--out", str(tmp_path / "out")])
+    assert "cannot read %s" % damaged in err
+    assert err.count("(") == err.count(")")

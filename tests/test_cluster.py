@@ -114,6 +114,40 @@ def test_a_cluster_that_does_not_answer_is_refused_in_one_line_before_any_work(
     assert os.listdir(str(tmp_path)) == []
 
 
+def test_a_port_out_of_range_is_not_an_address(capsys, tmp_path):
+    err = refused(capsys, ["--experiment", "E", "--quick", "--out", str(tmp_path),
+                           "--cluster", "127.0.0.1:99999"])
+    assert "not an address: port 99999 out of range (1-65535)" in err
+    assert os.listdir(str(tmp_path)) == []
+
+
+def test_a_server_that_is_not_ray_is_refused_in_one_line_within_seconds(capsys, tmp_path):
+    """A plain HTTP server on the address: Ray would wait minutes, then fail deep inside."""
+    import http.server
+    import threading
+    class Quiet(http.server.BaseHTTPRequestHandler):
+        def log_message(self, *args):  # the server's own lines would join the driver's
+            pass
+    server = http.server.HTTPServer(("127.0.0.1", 0), Quiet)
+    thread = threading.Thread(target=server.serve_forever, daemon=True)
+    thread.start()
+    started = time.time()
+    try:
+        err = refused(capsys, ["--experiment", "E", "--quick", "--out", str(tmp_path),
+                               "--cluster", "127.0.0.1:%d" % server.server_port])
+    finally:
+        server.shutdown()
+        server.server_close()
+    assert "--cluster 127.0.0.1:%d: not a Ray cluster" % server.server_port in err
+    assert time.time() - started < 20 and "Traceback" not in err
+    assert os.listdir(str(tmp_path)) == []
+
+
+def test_an_exception_without_a_message_is_named_by_its_class():
+    assert cluster.first_line(RuntimeError("")) == "RuntimeError"
+    assert cluster.first_line(RuntimeError("one\ntwo")) == "one"
+
+
 @dataclasses.dataclass(frozen=True)
 class _CopyJob:
     """A unit that reads a file of an input folder, writes one into its folder and keeps

@@ -397,17 +397,45 @@ def test_a_failing_run_leaves_no_partial_results(tmp_path, monkeypatch):
     assert os.listdir(str(tmp_path / "5.2.1")) == ["old.json"]
 
 
-def test_overwriting_replaces_the_results_and_keeps_the_notes(tmp_path):
+def test_overwriting_replaces_the_results_and_keeps_the_notes_and_their_template(tmp_path):
     target = tmp_path / "5.2.1"
     target.mkdir()
     (target / "old.json").write_text("{}")
     (target / "README.md").write_text("claims checked by hand")
-    with output_folders.staged_output(str(target), {"run": 1}, Progress()) as staging:
+    (target / "README.md.j2").write_text("claims {{ 1 }}")
+    lines = []
+    with output_folders.staged_output(str(target), {"run": 1}, lines.append) as staging:
         with open(os.path.join(staging, "metrics.json"), "w") as handle:
             handle.write("{}")
-    assert sorted(os.listdir(str(target))) == ["README.md", "metrics.json"]
+    assert sorted(os.listdir(str(target))) == ["README.md", "README.md.j2", "metrics.json"]
     assert (target / "README.md").read_text() == "claims checked by hand"
+    assert (target / "README.md.j2").read_text() == "claims {{ 1 }}"
+    assert any("not carried over" in line and "old.json" in line for line in lines)
     assert sorted(os.listdir(str(tmp_path))) == ["5.2.1"]  # no staging folder left
+
+
+def test_a_quick_rerun_keeps_the_template_and_renders_the_readme_from_its_new_numbers(
+        tmp_path):
+    """`make all`'s --overwrite: the template survives the swap, and the README shows the
+    rerun's number, not the one it held before."""
+    target = tmp_path / "5.2.1"
+    target.mkdir()
+    key = "fixed_3x3_2_rooms/gnn/fig_5_5_maze/transition/exact_rate"
+    (target / "metrics.json").write_text(json.dumps({"fixed_3x3_2_rooms": {"gnn": {
+        "fig_5_5_maze": {"transition": {"exact_rate": -1.0}}}}}))  # an old run's number
+    (target / "README.md").write_text("exact -1.000\n")
+    (target / "README.md.j2").write_text(
+        '{%% set m = stored("5.2.1/metrics.json") %%}exact {{ m["%s"] | num(".3f") }}\n' % key)
+    (tmp_path / "claims").mkdir()
+    (tmp_path / "claims" / "metrics.json").write_text(json.dumps({"claims": {}}))
+    assert run_experiments.main(["--experiment", "5.2.1", "--quick", "--overwrite",
+                                 "--out", str(tmp_path)]) == 0
+    fresh = json.loads((target / "metrics.json").read_text())
+    for part in key.split("/"):
+        fresh = fresh[part]
+    assert (target / "README.md.j2").is_file()
+    assert (target / "README.md").read_text() == "exact %.3f\n" % fresh
+    assert fresh != -1.0
 
 
 def test_plot_only_needs_a_finished_run(capsys, tmp_path):

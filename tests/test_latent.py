@@ -194,11 +194,11 @@ def _stop_at_epoch(model, epoch, monkeypatch):
     """Make `model.fit` raise `_Interrupt` as it begins its epoch `epoch`, as a kill would."""
     epoch_of, calls = model.train_epoch, []
 
-    def stopping(data, rng):
+    def stopping(data, rng, negatives=None):
         calls.append(1)
         if len(calls) == epoch:
             raise _Interrupt()
-        return epoch_of(data, rng)
+        return epoch_of(data, rng, negatives)
     monkeypatch.setattr(model, "train_epoch", stopping)
 
 

@@ -106,7 +106,7 @@ def test_the_quick_run_scores_both_splits_and_records_its_coverage(quick_novel):
     record = json.loads((quick_novel / "run.json").read_text())
     for setting in SETTINGS:
         seed = metrics[setting]["seed_1"]
-        assert set(seed) == {"gnn", "nn", "model_free"}
+        assert set(seed) == {"gnn", "nn"}  # the model-free agents: novel_controls
         assert {o["split"] for o in seed["gnn"]["planning"].values()} == {"seen", "held_out"}
         assert all("slot_%d" % (SETTINGS[setting].objects - 1) in
                    o["transitions"]["cell_accuracy"]["k_step"]["10"]
@@ -122,6 +122,8 @@ def test_the_share_of_random_pairs_on_one_placement_counts_rows_not_episodes():
     from thesis_repro.experiments.novel_training import same_placement_shares
     goal = np.array([[0, 0]] * 3 + [[1, 0]])  # three rows on one goal, one on another
     obstacle = np.array([[2, 2], [2, 2], [3, 3], [2, 2]])
-    shares = same_placement_shares({"goal": goal, "obstacle": obstacle})
-    assert shares["goal"] == (3 / 4.0) ** 2 + (1 / 4.0) ** 2
-    assert shares["placement"] == (2 / 4.0) ** 2 + 2 * (1 / 4.0) ** 2
+    shares = same_placement_shares({"goal": goal, "obstacle": obstacle}, batch_size=8)
+    own = 1 / 8.0  # the permutation maps a row to itself
+    assert shares["goal"] == pytest.approx(own + (1 - own) * ((3 / 4.0) ** 2 + (1 / 4.0) ** 2))
+    assert shares["placement"] == pytest.approx(
+        own + (1 - own) * ((2 / 4.0) ** 2 + 2 * (1 / 4.0) ** 2))

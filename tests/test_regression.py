@@ -46,14 +46,17 @@ STORED_FILES = {"5.2.1": ("metrics.json", "curves.json"),
                 "E": ("metrics.json", "curves.json"),
                 "seeds": ("summary_5.2.1.json",), "output_init": ("metrics.json",),
                 "output_init_latent": ("metrics.json",), "reward_cause": ("metrics.json",),
-                "novel": ("metrics.json", "curves.json")}
+                "novel": ("metrics.json", "curves.json"),
+                "novel_same_placement": ("metrics.json", "curves.json"),
+                "novel_controls": ("metrics.json",)}
 # The reference moves only by the command that says it does (the Makefile's
 # quick-reference target: the quick sweep, then every experiment and their ledger).
 COMMANDS = {"seeds": "make quick-reference"}
 COMMAND = "make quick-reference (for experiment %s)"
 
 
-PIXEL_HALF = ("5.2.3", "5.2.4", "E", "output_init_latent", "novel")
+PIXEL_HALF = ("5.2.3", "5.2.4", "E", "output_init_latent", "novel", "novel_same_placement",
+              "novel_controls")  # the controls: not pixels, but shares of few readings
 ACROSS_CPUS = Within("across CPUs, the pixel half: rel 2e-2, abs 2e-5", rel=2e-2,
                      absolute=2e-5)
 # The novel experiment's quick scores are shares of a few hundred nearest-cell readings of
@@ -79,7 +82,7 @@ def tolerance(experiment, name, fresh_record, stored_record):
     cpus = vector_instructions(fresh_record), vector_instructions(stored_record)
     if (fresh_latent == stored_latent and cpus[0] == cpus[1]) or name == "curves.json":
         return Bitwise()
-    across = NOVEL_ACROSS_CPUS if experiment == "novel" else ACROSS_CPUS
+    across = NOVEL_ACROSS_CPUS if experiment.startswith("novel") else ACROSS_CPUS
     notice("tier 1, %s/%s: this machine's latent models may round unlike the reference's "
            "(latent fingerprint %s on %s, reference %s on %s); compared %s, its curves at "
            "%s" % (experiment, name, fresh_latent, cpus[0], stored_latent, cpus[1],
@@ -102,7 +105,9 @@ FIXTURES = {"5.2.1": "quick_5_2_1", "5.2.2": "quick_5_2_2", "5.2.3": "quick_5_2_
             "5.2.4": "quick_5_2_4", "E": "quick_E", "seeds": "quick_seeds",
             "output_init": "quick_output_init",
             "output_init_latent": "quick_output_init_latent",
-            "reward_cause": "quick_reward_cause", "novel": "quick_novel"}
+            "reward_cause": "quick_reward_cause", "novel": "quick_novel",
+            "novel_same_placement": "quick_novel_same_placement",
+            "novel_controls": "quick_novel_controls"}
 
 
 # Its tests ask for the quick runs by name (`request.getfixturevalue`), which the

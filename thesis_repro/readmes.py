@@ -14,6 +14,7 @@ In a template:
                                                         mean [95% interval](, min-max)
   {{ k_of(s.seeds(key), "<", t.seeds(key)) }}           `k of n` seeds where it holds
   {{ s.units("gnn", key) | span(".2f") }}                the range over a file's units
+  {% if exists("novel_same_placement/metrics.json") %}  a run stored, or not yet
   {{ verdict("6.5g") }}                                 the ledger's verdict of a claim
   {{ claim("6.5g") }}                                   `6.5g (**supported**)`
   {{ claims("6.2a", "7g") }}                            `6.2a, 7g: **supported**`
@@ -171,6 +172,8 @@ def render(template_path, results_root, ledger):
         try:
             with open(ledger if path == LEDGER else os.path.join(results_root, path)) as handle:
                 return Stored(path, json.load(handle))
+        except FileNotFoundError:
+            raise TemplateError("cannot read %s: it is missing" % path)
         except (OSError, ValueError) as error:
             raise TemplateError("cannot read %s: %s" % (path, error))
 
@@ -186,7 +189,12 @@ def render(template_path, results_root, ledger):
             return "%s: **%s**" % (", ".join(ids), verdicts_of[0])
         return "; ".join("%s: **%s**" % pair for pair in zip(ids, verdicts_of))
 
-    environment.globals.update(stored=stored, verdict=verdict, count=count, k_of=k_of,
+    def exists(path):
+        """Whether the results hold `path` (a run not made yet: its section says so)."""
+        return os.path.isfile(os.path.join(results_root, path))
+
+    environment.globals.update(stored=stored, exists=exists, verdict=verdict, count=count,
+                               k_of=k_of,
                                revisions=revisions, claims=claims,
                                claim=lambda c: "%s (**%s**)" % (c, verdict(c)))
     try:

@@ -24,7 +24,9 @@ SECTIONS = [("6.1", sec_6_1.TITLE), ("6.2", sec_6_2.TITLE), ("6.3", sec_6_3.TITL
             ("6.5", sec_6_5.TITLE), ("6.5.1", "Training in latent space using a GNN "
                                               "environment model"),
             ("6.5.2", "Training in latent space using an object-oriented NN environment model"),
-            ("7.1", ch_7.TITLE), ("E", app_e.TITLE), ("F", app_f.TITLE)]
+            ("7.1", ch_7.TITLE), ("7.2.3", "Future work: a model-free DQN with a GNN "
+                                            "estimator (beyond the thesis)"),
+            ("E", app_e.TITLE), ("F", app_f.TITLE)]
 
 
 def rows(root):

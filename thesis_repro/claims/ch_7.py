@@ -107,7 +107,7 @@ def both_latent_dqns(stored):
     return sec_6_5.optimal_policy(src.KINDS)(stored)
 
 
-CLAIMS = [
+THESIS_ROWS = [  # the rows of Ch 7 that read no novel scenario (those: novel_claims)
     Claim("7a", "7.1", "RQ1", "Both NN and GNN implementation for the environment model was "
           "sufficient to learn an optimal policy in static maze environments", "5.2.2",
           "supported in the seeds where the GNN-model and the NN-model DQN walk a shortest path "
@@ -189,37 +189,71 @@ CLAIMS = [
           "supported if the GNN decouples in every seed and the NN in none; partly if the GNN "
           "decouples in more seeds than the NN",
           gnn_decouples_nn_not, more_often, src.README_5_2_3),
-    Claim("7r", "7.1", "RQ2", "the decoupled state representation does not show clear benefits "
-          "when learning a policy in latent space", "novel",
-          "supported if in both novel-scenario settings the paired GNN - NN difference of the "
-          "held-out success has a 95% interval that contains 0; not supported if in either "
-          "it lies above 0; partly otherwise",
-          novel.held_out_gap(novel.SETTINGS, "nn"), novel.no_clear_benefit, src.README_NOVEL),
     Claim("7s", "7.1", "RQ2", "For both implementations of the environment model, a DQN agent "
           "was successfully trained that followed the optimal policy", "5.2.4",
           "supported in the seeds where both latent DQNs walk a shortest path from (0, 0) and "
           "from every start cell",
           both_latent_dqns, by_seeds, src.README_5_2_4),
-    Claim("7t", "7.1", "main question", "In a problem with multiple objects of which the state "
-          "information is needed to perform a certain task, state representation learning "
-          "using a GNN will be beneficial", "novel",
-          "in the K = 3 setting (moving goal and obstacle): supported if the paired GNN - NN "
-          "difference of the held-out success has a 95% interval above 0, partly if only its "
-          "mean is above 0, not supported otherwise",
-          novel.held_out_gap((novel.MULTIPLE,), "nn"), novel.gnn_beneficial, src.README_NOVEL),
-    Claim("7u", "7.1", "main question", "to increase an agent's generalization performance to "
-          "novel environment scenarios", "novel",
-          "per setting, the GNN-latent DQN generalises where its held-out success is 0.95 or "
-          "more and the paired GNN - model-free difference has a 95% interval above 0, and "
-          "fails where that success is below 0.5 or the interval lies below 0: supported if "
-          "it generalises in both settings, not supported if it fails in both, partly "
-          "otherwise",
-          novel.held_out_gap(novel.SETTINGS, "model_free"), novel.generalises,
-          src.README_NOVEL),
-    Claim("7v", "7.1", "main question", "For simple environments, there will be no benefit in "
-          "using a GNN as opposed to a NN to learn a state representation", "novel",
-          "in the K = 2 setting (moving goal): supported if the paired GNN - NN difference of "
-          "the held-out success has a 95% interval that contains 0, not supported if it lies "
-          "above 0 (a benefit), partly if it lies below 0",
-          novel.held_out_gap((novel.SIMPLE,), "nn"), novel.no_benefit, src.README_NOVEL),
 ]
+
+
+# Each novel-scenario claim once per objective arm (`novel.ARMS`): the thesis's loss keeps
+# the claim's own id, the second arm's rows add `-sp` (Fig 4.2's zero output layers) and
+# `-spd` (drawn ones). The rules: claims/novel.py's docstring, fixed before the second
+# arm's thesis-setting run.
+ARM_IDS = {"in_batch": "", "same_placement": "-sp", "same_placement_drawn": "-spd"}
+GATE = ("given only where both models learned the agent (agent-slot R^2 >= %g in %d of 5 "
+        "seeds or more, held-out one-step agent accuracy >= %g), else not testable here" % (
+            novel.GATE_R2, novel.GATE_SEEDS, novel.GATE_ACCURACY))
+
+
+def novel_claims():
+    rows = []
+    for arm, suffix in ARM_IDS.items():
+        words = " (%s)" % novel.ARMS[arm].words
+        rows += [
+            Claim("7r" + suffix, "7.1", "RQ2", "the decoupled state representation does not "
+                  "show clear benefits when learning a policy in latent space", "novel" + words,
+                  "per novel-scenario setting, %s: supported if in both settings the paired "
+                  "GNN - NN difference of held-out success has a 95%% interval within +-%g; "
+                  "not supported if in a testable one it lies above 0; partly otherwise" % (
+                      GATE, novel.EQUIVALENCE),
+                  novel.versus_nn(arm, novel.SETTINGS), novel.no_clear_benefit,
+                  src.README_NOVEL),
+            Claim("7t" + suffix, "7.1", "main question", "In a problem with multiple objects of "
+                  "which the state information is needed to perform a certain task, state "
+                  "representation learning using a GNN will be beneficial", "novel" + words,
+                  "in the K = 3 setting (moving goal and obstacle), %s: supported if the "
+                  "paired GNN - NN difference of held-out success has a 95%% interval above 0, "
+                  "partly if only its mean is above 0, not supported otherwise" % GATE,
+                  novel.versus_nn(arm, (novel.MULTIPLE,)), novel.gnn_beneficial,
+                  src.README_NOVEL),
+            Claim("7u" + suffix, "7.1", "main question", "to increase an agent's generalization "
+                  "performance to novel environment scenarios", "novel" + words,
+                  "per setting, the GNN-latent DQN generalises where its held-out success is "
+                  "%g of the oracle's or more and the paired GNN - model-free difference has a "
+                  "95%% interval above 0, and fails where that success is below %g of the "
+                  "oracle's or the interval lies below 0: supported if it generalises in both "
+                  "settings, not supported if it fails in both, partly otherwise" % (
+                      novel.CEILING_SHARE, FAILS),
+                  novel.versus_model_free(arm), novel.generalises, src.README_NOVEL),
+            Claim("7v" + suffix, "7.1", "main question", "For simple environments, there will be "
+                  "no benefit in using a GNN as opposed to a NN to learn a state "
+                  "representation", "novel" + words,
+                  "in the K = 2 setting (moving goal), %s: supported if the paired GNN - NN "
+                  "difference of held-out success has a 95%% interval within +-%g, not "
+                  "supported if it lies above 0 (a benefit), partly otherwise" % (
+                      GATE, novel.EQUIVALENCE),
+                  novel.versus_nn(arm, (novel.SIMPLE,)), novel.no_benefit, src.README_NOVEL),
+        ]
+    return rows + [
+        Claim("7.2.3a", "7.2.3", "future work", "a model free DQN agent that uses a GNN as "
+              "estimator network (beyond the thesis: it generalises to novel placements better "
+              "than Fig 5.4's MLP, as Hamrick et al. 2018 found)", "novel_controls",
+              "supported if in both settings the paired DQN-GNN - MLP difference of held-out "
+              "success has a 95% interval above 0, not supported if in neither, partly "
+              "otherwise", novel.dqn_gnn_evidence, novel.dqn_gnn_generalises,
+              src.README_NOVEL)]
+
+
+CLAIMS = THESIS_ROWS + novel_claims()

@@ -106,3 +106,35 @@ CHANGED = {  # claim id -> (its old rule, the verdict it gave at OLD)
         "sizes",
         "supported"),
 }
+
+# Issue 54: the novel scenarios' rules, changed before the second objective arm's
+# thesis-setting run (a gate on whether the models learned the agent, equivalence for "no
+# benefit", 7u against the oracle's ceiling). Their old rules and the verdicts they gave on
+# the thesis's arm at NOVEL_OLD (its ledger, `results/claims/metrics.json`).
+NOVEL_OLD = "f6f7b9f"
+NOVEL_CHANGED = {
+    "7r": (
+        "supported if in both novel-scenario settings the paired GNN - NN difference of the "
+        "held-out success has a 95% interval that contains 0; not supported if in either "
+        "it lies above 0; partly otherwise",
+        "supported"),
+    "7t": (
+        "in the K = 3 setting (moving goal and obstacle): supported if the paired GNN - NN "
+        "difference of the held-out success has a 95% interval above 0, partly if only its "
+        "mean is above 0, not supported otherwise",
+        "not supported"),
+    "7u": (
+        "per setting, the GNN-latent DQN generalises where its held-out success is 0.95 or "
+        "more and the paired GNN - model-free difference has a 95% interval above 0, and "
+        "fails where that success is below 0.5 or the interval lies below 0: supported if "
+        "it generalises in both settings, not supported if it fails in both, partly "
+        "otherwise (the model-free DQN of that revision saw one placement)",
+        "not supported"),
+    "7v": (
+        "in the K = 2 setting (moving goal): supported if the paired GNN - NN difference of "
+        "the held-out success has a 95% interval that contains 0, not supported if it lies "
+        "above 0 (a benefit), partly if it lies below 0",
+        "supported"),
+}
+# Every change, oldest first: `(revision, {claim id: (old rule, its verdict then)})`.
+ALL = ((OLD, CHANGED), (NOVEL_OLD, NOVEL_CHANGED))

@@ -16,7 +16,7 @@ import os
 from thesis_repro.experiments import RECORDS
 from thesis_repro import claims, readmes
 from thesis_repro.claims import changes, ledger, reruns
-from thesis_repro.experiments.common import units
+from thesis_repro.experiments.common import StoredFileError, units
 from thesis_repro.experiments.common.json_files import read_json
 
 EXPERIMENT_ID = "claims"
@@ -67,9 +67,14 @@ def plot(out_dir):
     recorded = read_json(os.path.join(out_dir, "metrics.json"))
     quick = read_json(os.path.join(out_dir, "run.json"))["quick"]
     page = ledger.markdown(claims.CLAIMS, recorded["claims"], claims.SECTIONS, quick=quick,
-                           changed=None if quick else (changes.OLD, changes.CHANGED),
+                           changed=None if quick else changes.ALL,
                            not_rows=claims.NOT_ROWS)
     with open(os.path.join(out_dir, LEDGER), "w") as handle:
         handle.write(page + "\n" + "\n".join(reruns.markdown(recorded["reruns"])))
-    readmes.render_all(os.path.dirname(os.path.abspath(out_dir)),
-                       os.path.join(out_dir, "metrics.json"))
+    try:
+        readmes.render_all(os.path.dirname(os.path.abspath(out_dir)),
+                           os.path.join(out_dir, "metrics.json"))
+    except readmes.TemplateError as error:  # one line: the template and what it lacks
+        raise StoredFileError("the READMEs cannot be rendered from the stored results "
+                              "(%s); rerun what writes it, then --experiment claims "
+                              "(no README was changed)" % error)

@@ -106,7 +106,9 @@ def evaluate(claim, root, shared=None):
         reading = claim.evidence(stored)
     except MissingEvidence as error:
         return Row(claim, None, NOT_RUN, tuple(stored.files), missing=str(error))
-    except (EvidenceError, StoredFileError, KeyError, IndexError, TypeError, ValueError) as error:
+    except StoredFileError as error:  # its message names the file and the remedy
+        raise ClaimError("claim %s (%s): %s" % (claim.id, claim.experiment, error))
+    except (EvidenceError, KeyError, IndexError, TypeError, ValueError) as error:
         raise ClaimError("claim %s (%s): its evidence cannot be read from %s (%s: %s); rerun "
                          "the experiment that writes it" % (
                              claim.id, claim.experiment, ", ".join(stored.files) or root,
@@ -168,8 +170,8 @@ def markdown(claims, recorded, sections, quick=False, changed=None, not_rows=())
       recorded: `record(rows)` of those claims (as stored in `metrics.json`).
       sections: `[(section id, title)]`, in the order the tables are printed.
       quick: the ledger of `--quick` runs, whose verdicts test the code, not the thesis.
-      changed: `(revision, {claim id: (old rule, its verdict at revision)})` of the rules
-        that changed since that revision's ledger (`claims/changes.py`), or None.
+      changed: `[(revision, {claim id: (old rule, its verdict at revision)})]` of the
+        rules that changed since each revision's ledger (`claims/changes.py`), or None.
       not_rows: the sentences that have no row, each with its reason (`claims.NotARow`).
     """
     lines = ["# The thesis's claims against the stored results", "", PREAMBLE, ""] + (
@@ -184,8 +186,8 @@ def markdown(claims, recorded, sections, quick=False, changed=None, not_rows=())
         lines += ["", "## Sentences without a row of their own", ""] + plots.markdown_table(
             ["section", "the thesis", "why no row"],
             [[label(n.section), cell('"%s"' % n.quote), cell(n.reason)] for n in not_rows])
-    if changed:
-        lines += [""] + _rule_changes(claims, recorded, *changed)
+    for revision, changes in changed or ():
+        lines += [""] + _rule_changes(claims, recorded, revision, changes)
     return "\n".join(lines) + "\n"
 
 

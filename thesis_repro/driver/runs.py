@@ -242,3 +242,25 @@ def run_one(args, module, context):
                     staging, context.experiment_id, output_folders.reason(error)
                     if isinstance(error, OSError) else error.__class__.__name__))
     context.log("results of %s in %s" % (context.experiment_id, context.out_dir))
+    if not context.only:
+        render_readme(context)
+
+
+def render_readme(context):
+    """The README of the folder just written, rendered again from its new numbers (and the
+    ledger's verdicts as they stand; `--experiment claims` renders every README anew)."""
+    from thesis_repro import readmes
+    template = os.path.join(context.out_dir, "README.md" + readmes.TEMPLATE)
+    if not os.path.isfile(template):
+        return
+    root = os.path.dirname(os.path.abspath(context.out_dir))
+    ledger = readmes.ledger_of(root)
+    try:
+        text = readmes.render(template, root, ledger)
+    except readmes.TemplateError as error:
+        context.log("its README was not rendered again (%s); `--experiment claims` renders "
+                    "every README once what they read is stored" % error)
+        return
+    with open(readmes.readme_of(template), "w") as handle:
+        handle.write(text)
+    context.log("rendered %s from the new numbers" % readmes.readme_of(template))

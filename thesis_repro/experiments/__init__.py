@@ -65,14 +65,15 @@ EXPERIMENTS = (
     Experiment("reward_cause", _EXP + "exp_reward_cause.experiment",
                plans_in_learned_worlds=True,
                unit="a condition, seed and setting, e.g. drawn/seed_2/random_5x5_2_rooms"),
-    Experiment("novel", _EXP + "exp_novel.experiment",  # beyond the thesis: Sec 1.3's
-               plans_in_learned_worlds=True,  # question on novel placements
-               unit="a setting, seed and model, e.g. moving_goal/seed_1/gnn"),
     Experiment("novel_same_placement", _EXP + "exp_novel_same_placement.experiment",
                plans_in_learned_worlds=True,  # beyond the thesis: novel's second arm
                unit="an init, setting, seed and model, e.g. zeros/moving_goal/seed_1/gnn"),
     Experiment("novel_controls", _EXP + "exp_novel_controls.experiment",  # beyond: the
                unit="a setting, seed and agent, e.g. moving_goal/seed_1/oracle"),  # controls
+    Experiment("novel", _EXP + "exp_novel.experiment",  # beyond the thesis: Sec 1.3's
+               plans_in_learned_worlds=True,  # question on novel placements
+               unit="a setting, seed and model, e.g. moving_goal/seed_1/gnn"),  # (its
+    # figures and README read the two before it beside its own numbers)
     Experiment("claims", "thesis_repro.claims.experiment",  # the ledger of Ch 6-7: last
                requires=("5.2.1", "5.2.2", "5.2.3", "5.2.4")),
 )

@@ -1,9 +1,9 @@
-"""The novel-scenario experiment's numbers over seeds, and the tables that answer the
-README's three questions (summary.md).
+"""The novel scenarios' numbers over seeds for one objective arm (`novel`, and each init of
+`novel_same_placement`), and the tables that answer the README's questions (summary.md).
 
-Every GNN-against-NN (or against the model-free DQN) comparison is the paired difference
-over seeds with its bootstrap interval, so that a claim holds where the interval excludes
-0 in its direction, not where a point estimate wins.
+Every GNN-against-NN comparison is the paired difference over seeds with its bootstrap
+interval, so that a claim holds where the interval excludes 0 in its direction, not where
+a point estimate wins. The agents without a model are `novel_controls`' (its summary).
 """
 import os
 
@@ -12,19 +12,18 @@ import numpy as np
 from thesis_repro import plots, statistics
 from thesis_repro.experiments import seeds as seeds_module
 from thesis_repro.experiments.common.json_files import read_json
-from thesis_repro.experiments.novel_planning import MODEL_FREE
 from thesis_repro.experiments.novel_training import OBJECTS
 from thesis_repro.models import KINDS
 from thesis_repro.models.cell_accuracy import STEPS
 
-AGENTS = KINDS + (MODEL_FREE,)  # who plans or acts on each placement
+AGENTS = KINDS  # who plans on each placement, in a learned latent world
 SPLITS = ("seen", "held_out")
 OUTCOMES = ("success_rate", "optimal_path_rate", "value_mae")
 READINGS = ("all_slots",) + OBJECTS  # a prediction read on every slot, or on one object's
 # The groups of a setting's `over_seeds` entry (and of `per_seed`), as the ledger and the
 # figures read them, and the name of a planning number of one split.
 MODELS, TRANSITIONS, PLANNING = "models", "transitions", "planning"
-GNN_MINUS_NN, GNN_MINUS_MODEL_FREE = "gnn_minus_nn", "gnn_minus_model_free"
+GNN_MINUS_NN = "gnn_minus_nn"
 
 
 def split_number(split, outcome):
@@ -32,15 +31,13 @@ def split_number(split, outcome):
     return "%s_%s" % (split, outcome)
 
 
-def metrics_of(models, agents):
-    """`{setting: {seed_<s>: {kind: model metrics with 'planning'}, 'model_free': ...}}`."""
+def metrics_of(models):
+    """`{setting: {seed_<s>: {kind: model metrics with 'planning'}}}` of finished
+    `ModelUnit`s (a run before `novel_controls` also stored a model-free DQN's here)."""
     metrics = {}
     for job in models.jobs:
         seed = metrics.setdefault(job.setting, {}).setdefault("seed_%d" % job.seed, {})
         seed[job.kind] = dict(models[job]["metrics"], planning=models[job]["planning"])
-    for job in (agents.jobs if agents is not None else ()):
-        seed = metrics.setdefault(job.setting, {}).setdefault("seed_%d" % job.seed, {})
-        seed[MODEL_FREE] = agents[job]
     return metrics
 
 
@@ -50,7 +47,7 @@ def _split_mean(placements, split, number):
 
 
 def _placements(seed, agent):
-    return seed[agent] if agent == MODEL_FREE else seed[agent]["planning"]
+    return seed[agent]["planning"]
 
 
 MODEL_READERS = {  # number over seeds -> how to read it from one model's metrics
@@ -129,9 +126,8 @@ def _in_order(per_seed):
 
 
 def setting_summary(seeds, samples, boot):
-    """One setting: each kind's model numbers and each agent's planning numbers over
-    `seeds` (one setting's metrics per seed), and the paired differences GNN - NN (models,
-    planning) and GNN - model-free."""
+    """One setting: each kind's model numbers and planning numbers over `seeds` (one
+    setting's metrics per seed), and the paired differences GNN - NN of both."""
     entry = {MODELS: {k: statistics.over_seeds([s[k] for s in seeds if k in s],
                                                MODEL_READERS, samples, boot)
                       for k in KINDS if any(k in s for s in seeds)},
@@ -146,8 +142,6 @@ def setting_summary(seeds, samples, boot):
             transition_readers("gnn"), transition_readers("nn")), samples, boot),
         PLANNING: statistics.over_seeds(seeds, paired(
             plan_readers("gnn"), plan_readers("nn")), samples, boot)}
-    entry[GNN_MINUS_MODEL_FREE] = statistics.over_seeds(seeds, paired(
-        plan_readers("gnn"), plan_readers(MODEL_FREE)), samples, boot)
     return entry
 
 
@@ -182,10 +176,8 @@ def _models_table(entry, part, names):
 
 def _planning_table(entry):
     rows = [[name] + [_cell(entry["planning"][a].get(name)) for a in AGENTS]
-            + [_cell(entry["gnn_minus_nn"]["planning"].get(name)),
-               _cell(entry["gnn_minus_model_free"].get(name))] for name in plan_readers("gnn")]
-    return plots.markdown_table(["number"] + list(AGENTS) + ["gnn - nn", "gnn - model_free"],
-                                rows) + [""]
+            + [_cell(entry["gnn_minus_nn"]["planning"].get(name))] for name in plan_readers("gnn")]
+    return plots.markdown_table(["number"] + list(AGENTS) + ["gnn - nn"], rows) + [""]
 
 
 TRANSITIONS_NOTE = (
@@ -201,8 +193,9 @@ def tables(metrics):
     agents' (question 3), each mean [95% interval] over seeds, and the paired differences."""
     lines = ["# Novel scenarios: the numbers over seeds (from metrics.json)", "",
              "Each cell: mean over seeds [95% percentile bootstrap interval of the mean]. "
-             "A difference is paired by seed (GNN minus NN, or minus the model-free DQN); "
-             "it favours the GNN where its interval excludes 0 in the claimed direction.",
+             "A difference is paired by seed (GNN minus NN); it favours the GNN where its "
+             "interval excludes 0 in the claimed direction. The model-free DQNs, the oracle "
+             "and the floor: novel_controls/summary.md.",
              ""]
     for setting, entry in sorted(metrics["over_seeds"].items()):
         lines += ["## %s" % setting, "", "### The models (questions 1 and 2)", ""]

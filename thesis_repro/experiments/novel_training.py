@@ -7,7 +7,7 @@ the benchmark that times a unit and measures the buffers' coverage.
                     and seed, trained and scored (novel_planning's ModelUnit, the unit,
                     then plans in it)
   coverage(buffer)  how many (placement, agent cell) pairs a buffer holds
-  same_placement_shares(buffer)
+  same_placement_shares(buffer, batch_size)
                     how often a random negative shows the same placement
   placement_accuracy, slot_object_r2, placement_transitions
                     the scores, as the README's questions read them
@@ -163,13 +163,16 @@ class SamePlacementNegatives(object):
         return self.table[self.placement_rows[index], self.cells(index, rng)]
 
 
-def same_placement_shares(buffer):
-    """How often two transitions drawn at random from a buffer (as Eq 4.6 draws a
-    negative from its batch) show the same placement, and the same goal cell: a latent
-    that holds only the placement, not the agent, meets the hinge on all other pairs."""
+def same_placement_shares(buffer, batch_size):
+    """How often a row's in-batch negative (Eq 4.6: `z_t` of the row a random permutation
+    of its batch of `batch_size` maps it to) shows the same placement, and the same goal
+    cell: a latent that holds only the placement, not the agent, meets the hinge on all
+    other rows. The permutation maps a row to itself with chance `1 / batch_size`; any
+    other row is a random pair of the buffer."""
     def share(rows):
         _, counts = np.unique(rows, axis=0, return_counts=True)
-        return float(np.sum(np.square(counts / float(len(rows)))))
+        pairs = float(np.sum(np.square(counts / float(len(rows)))))
+        return 1.0 / batch_size + (1.0 - 1.0 / batch_size) * pairs
     return {"placement": share(np.concatenate([buffer["goal"], buffer["obstacle"]], axis=1)),
             "goal": share(buffer["goal"])}
 

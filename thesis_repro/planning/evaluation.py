@@ -157,4 +157,5 @@ def random_policy(maze, cap):
             [reached[maze.move(c, a)] for a in actions])) for c in reached}
         by_steps.append(reached)
     return {"success_rate": float(np.mean([by_steps[cap][c] for c in cells])),
-            "optimal_path_rate": float(np.mean([by_steps[shortest[c]][c] for c in cells]))}
+            "optimal_path_rate": float(np.mean([by_steps[shortest[c]][c] if shortest[c] <= cap
+                                                else 0.0 for c in cells]))}

@@ -53,24 +53,60 @@ def connect(address):
     except (ConnectionError, RuntimeError, ValueError) as error:
         raise UsageError("--cluster %s: no Ray cluster answers there (%s); start one with "
                          "`ray start --head` or give its address, e.g. auto, host:6379 or "
-                         "ray://host:10001" % (address, str(error).splitlines()[0]))
+                         "ray://host:10001" % (address, first_line(error)))
+
+
+def first_line(error):
+    """An exception's first line of text, or its class's name when it has none."""
+    lines = str(error).strip().splitlines()
+    return lines[0] if lines else error.__class__.__name__
+
+
+# What a gRPC server (Ray's GCS and its client server are ones) answers at once to HTTP/2's
+# client preface: a SETTINGS frame, whose fourth byte, its type, is 4 (RFC 7540, 3.5, 6.5).
+HTTP2_PREFACE = b"PRI * HTTP/2.0\r\n\r\nSM\r\n\r\n" + b"\x00\x00\x00\x04\x00\x00\x00\x00\x00"
+SETTINGS_FRAME = 4
+
+
+def _address(address):
+    """`(host, port)` of a `host:port` or `ray://host:port` address."""
+    host, _, port = address.replace("ray://", "").rpartition(":")
+    try:
+        port = int(port)
+    except ValueError:
+        port = None
+    if not host or port is None:
+        raise UsageError("--cluster %r: not an address; accepted: auto, host:port or "
+                         "ray://host:port" % address)
+    if not 0 < port < 65536:
+        raise UsageError("--cluster %r: not an address: port %d out of range (1-65535)"
+                         % (address, port))
+    return host, port
 
 
 def _check_reachable(address):
-    """A `host:port` address that does not accept a connection is refused at once (Ray
-    itself would wait for a minute or more)."""
+    """A `host:port` address that does not accept a connection, or where something other
+    than a gRPC server answers, is refused at once (Ray itself would wait for minutes)."""
     if address == "auto":
         return
-    host, _, port = address.replace("ray://", "").rpartition(":")
+    host, port = _address(address)
     try:
-        socket.create_connection((host, int(port)), timeout=REACH_SECONDS).close()
-    except ValueError:
-        raise UsageError("--cluster %r: not an address; accepted: auto, host:port or "
-                         "ray://host:port" % address)
+        connection = socket.create_connection((host, port), timeout=REACH_SECONDS)
     except OSError as error:
         raise UsageError("--cluster %s: nothing answers there (%s); start a cluster with "
                          "`ray start --head` or give its address" % (
                              address, error.strerror or error.__class__.__name__))
+    try:
+        connection.sendall(HTTP2_PREFACE)
+        reply = connection.recv(9)
+    except OSError:  # a timeout too: a gRPC server greets at once
+        reply = b""
+    finally:
+        connection.close()
+    if len(reply) < 4 or bytearray(reply)[3] != SETTINGS_FRAME:
+        raise UsageError("--cluster %s: not a Ray cluster (something answers there, but not "
+                         "as Ray's gRPC server does); give the address of a Ray head, e.g. "
+                         "host:6379 or ray://host:10001" % address)
 
 
 def pack(folder, skip=()):

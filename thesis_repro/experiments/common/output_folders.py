@@ -15,7 +15,11 @@ from thesis_repro.experiments.common.json_files import read_json, write_json
 from thesis_repro.experiments.common.units import (MANIFEST, UNITS, finished_units,
                                                    partial_units, unit_files)
 
-NOTES = "README.md"  # a results folder's hand-written notes, kept across reruns
+# A results folder's notes and the template they are rendered from (readmes.py): not
+# results, so a folder holding only these holds none yet, and a rerun keeps them. Any
+# other file of the old folder is of the old run (its results, or a script's readings of
+# them, as novel/negatives.json): a rerun replaces the folder without them, saying which.
+NOTES = ("README.md", "README.md.j2")
 LOCK = ".%s.lock"  # beside results/<id>/: held by the one run that writes that folder
 DAMAGED = ".damaged"  # a unit file that cannot be read, set aside under this suffix
 
@@ -110,7 +114,7 @@ def check_target(out_dir, overwrite):
     except OSError as error:
         raise UsageError("cannot write results under %s (%s); choose another --out"
                          % (existing, error.strerror))
-    held = set(os.listdir(out_dir)) - {NOTES} if os.path.isdir(out_dir) else set()
+    held = set(os.listdir(out_dir)) - set(NOTES) if os.path.isdir(out_dir) else set()
     if held and not overwrite:  # a folder with only its notes holds no results yet
         raise UsageError(
             "%s already holds results; pass --overwrite to replace it (the old folder is "
@@ -199,12 +203,25 @@ def _kept_work(staging):
                                     if partial else "")
 
 
-def _swap_in(staging, out_dir):
+def _left_behind(out_dir, staging):
+    """The files at the top of the old folder `out_dir` that the new run in `staging` did
+    not write: `(kept, dropped)`, the notes (`NOTES`) and the rest."""
+    if not os.path.isdir(out_dir):
+        return [], []
+    names = sorted(n for n in os.listdir(out_dir) if os.path.isfile(os.path.join(out_dir, n))
+                   and not os.path.exists(os.path.join(staging, n)))
+    return [n for n in names if n in NOTES], [n for n in names if n not in NOTES]
+
+
+def _swap_in(staging, out_dir, log=None):
     """Make `staging` the folder `out_dir`, carrying over the old folder's notes."""
     parent, base = os.path.split(os.path.abspath(out_dir))
-    notes = os.path.join(out_dir, NOTES)
-    if os.path.isfile(notes) and not os.path.exists(os.path.join(staging, NOTES)):
-        shutil.copy2(notes, staging)
+    kept, dropped = _left_behind(out_dir, staging)
+    for name in kept:
+        shutil.copy2(os.path.join(out_dir, name), staging)
+    if dropped and log is not None:
+        log("not carried over from the old %s (the old run's, which this run did not "
+            "write again): %s" % (out_dir, ", ".join(dropped)))
     old = None
     if os.path.exists(out_dir):
         old = tempfile.mkdtemp(prefix=".old-" + base + "-", dir=parent)
@@ -244,7 +261,7 @@ def staged_output(out_dir, manifest, log, resume=True):
     finally:
         lock.close()
     shutil.rmtree(os.path.join(staging, UNITS))
-    _swap_in(staging, out_dir)
+    _swap_in(staging, out_dir, log)
 
 
 @contextlib.contextmanager

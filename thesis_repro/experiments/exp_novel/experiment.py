@@ -71,7 +71,7 @@ def model_jobs(context):
 def run(context):
     config = context.config
     models = units.run_units(context, model_jobs(context))
-    metrics = summary.metrics_of(models, agents=None)  # the controls: novel_controls
+    metrics = summary.metrics_of(models)  # the controls: novel_controls
     metrics.update(over_seeds=summary.over_seeds(metrics, config),
                    per_seed=summary.per_seed(metrics, config))
     write_json(os.path.join(context.out_dir, "curves.json"),

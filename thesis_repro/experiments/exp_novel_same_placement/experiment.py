@@ -16,7 +16,8 @@ each in its own folder.
 Output under `out_dir`:
   zeros/, drawn/  checkpoints and TensorBoard logs of each initialisation (not committed)
   curves.json     per init and model, the per-epoch loss terms
-  metrics.json    per init: `novel`'s metrics (setting, seed, kind), `over_seeds`, `per_seed`
+  metrics.json    per init, `novel`'s metrics (setting, seed, kind); `over_seeds/<init>`
+                  and `per_seed/<seed>/<init>`, each `novel`'s of that init
   run.json        config, seeds, package versions, git revision, coverage, timings
 """
 import dataclasses
@@ -64,11 +65,12 @@ def seeds(config, seed):
 
 
 def model_jobs(context):
-    """One unit per init, setting, seed and kind, seed-major: a model and its DQNs."""
+    """One unit per init, seed, setting and kind, in that order (Fig 4.2's zeros first,
+    every seed of it, then the drawn init): a model and its DQNs."""
     config, out = context.config, []
-    for s in seeds(config, context.seed):
-        for setting in config.settings:
-            for label in config.output_inits:
+    for label in config.output_inits:
+        for s in seeds(config, context.seed):
+            for setting in config.settings:
                 out += [jobs.Labelled(label, "model", ModelUnit(
                     setting=setting, kind=kind, seed=s, config=config.for_init(label),
                     out_dir=os.path.join(context.out_dir, label), log=context.log,
@@ -78,8 +80,8 @@ def model_jobs(context):
 
 
 def unit_names(config, seed):
-    return ["%s/%s" % (label, unit_name(setting, s, kind)) for s in seeds(config, seed)
-            for setting in config.settings for label in config.output_inits for kind in KINDS]
+    return ["%s/%s" % (label, unit_name(setting, s, kind)) for label in config.output_inits
+            for s in seeds(config, seed) for setting in config.settings for kind in KINDS]
 
 
 def check_inputs(context):
@@ -89,19 +91,25 @@ def check_inputs(context):
 def run(context):
     config = context.config
     models = units.run_units(context, model_jobs(context))
-    metrics = {}
-    for label in config.output_inits:
-        chosen = [j for j in models.jobs if j.label == label]
-        entry = summary.metrics_of(units.Finished(jobs=tuple(j.job for j in chosen), results={
-            j.job.name: models[j] for j in chosen}), agents=None)
-        metrics[label] = dict(entry, over_seeds=summary.over_seeds(entry, config),
-                              per_seed=summary.per_seed(entry, config))
+    metrics = {label: metrics_of(models, label) for label in config.output_inits}
+    per_init = {label: summary.per_seed(metrics[label], config) for label in metrics}
+    metrics.update(
+        over_seeds={label: summary.over_seeds(metrics[label], config) for label in per_init},
+        per_seed={s: {label: per_init[label][s] for label in per_init if s in per_init[label]}
+                  for s in sorted({s for p in per_init.values() for s in p}, key=int)})
     write_json(os.path.join(context.out_dir, "curves.json"),
                {job.unit: models[job]["curves"] for job in models.jobs})
     units.finish(context, metrics, plot, seeds=seeds(config, context.seed),
                  output_inits=list(config.output_inits),
                  coverage={job.unit: models[job]["coverage"] for job in models.jobs},
                  samples={job.unit: models[job]["samples"] for job in models.jobs})
+
+
+def metrics_of(models, label):
+    """`novel`'s metrics (`{setting: {seed_<s>: {kind: ...}}}`) of one initialisation."""
+    chosen = [j for j in models.jobs if j.label == label]
+    return summary.metrics_of(units.Finished(jobs=tuple(j.job for j in chosen), results={
+        j.job.name: models[j] for j in chosen}))
 
 
 def plot(out_dir):
