@@ -103,6 +103,29 @@ def test_a_worker_killed_mid_unit_runs_its_unit_again_and_the_run_ends_equal(
         assert os.listdir(str(fresh / "tensorboard" / variant))
 
 
+@pytest.mark.parametrize("signum, code", [(signal.SIGTERM, 143), (signal.SIGINT, 130)])
+def test_a_signal_ends_a_cluster_run_with_the_drivers_one_line_alone(ray_cluster, tmp_path,
+                                                                    signum, code):
+    """SIGTERM and Ctrl-C on a `--cluster` run, once a unit runs on a node: the driver's
+    line and exit code, as on local workers; no Ray signal dump, no "Unhandled error"."""
+    process = _driver(["--experiment", "E", "--quick", "--out", str(tmp_path), "--cluster",
+                       ray_cluster.address])
+    deadline, sent = time.time() + 120, False
+    while not sent and time.time() < deadline and process.poll() is None:
+        if [p for p in local_cluster.processes_under("ray::_task") if p != process.pid]:
+            time.sleep(1.0)
+            process.send_signal(signum)  # the driver this test started, by its id
+            sent = True
+        time.sleep(0.2)
+    printed = process.communicate(timeout=120)[0].decode()
+    assert sent, "no unit was seen running on the cluster:\n" + printed[-3000:]
+    assert process.returncode == code, printed[-3000:]
+    tail = printed.strip().splitlines()[-1]
+    assert "interrupted; the results folders are as they were" in tail, printed[-3000:]
+    assert "Unhandled error" not in printed and "Traceback" not in printed, printed[-3000:]
+    assert "*** SIG" not in printed, printed[-3000:]  # Ray's C++ signal dump
+
+
 def test_a_cluster_that_does_not_answer_is_refused_in_one_line_before_any_work(
         capsys, tmp_path):
     port = local_cluster.free_port()  # nothing listens there

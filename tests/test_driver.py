@@ -304,6 +304,8 @@ def test_every_thesis_experiment_is_implemented_with_the_protocol_the_driver_cal
     assert list(REGISTRY) == ["5.2.1", "5.2.2", "5.2.3", "5.2.4", "E",  # SPEC section 0
                               "output_init", "output_init_latent",  # the ablation, 2 halves
                               "reward_cause",  # why the GNN reward fails
+                              "novel_same_placement",  # its second objective arm
+                              "novel_controls",  # the model-free DQNs, oracle, floor
                               "novel",  # Sec 1.3's question on novel placements
                               "claims"]  # the ledger, last: it reads the others
     assert select("all") == list(IMPLEMENTED) == list(REGISTRY)

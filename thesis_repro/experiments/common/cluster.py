@@ -22,10 +22,13 @@ import dataclasses
 import hashlib
 import io
 import os
+import re
 import shutil
+import signal
 import socket
 import tarfile
 import tempfile
+import threading
 import time
 
 from thesis_repro import portable_numerics
@@ -45,15 +48,31 @@ def connect(address):
       UsageError: in one line, before any work, when nothing answers there.
     """
     _check_reachable(address)
+    # A task cancelled on Ctrl-C or SIGTERM is one the run gave up: Ray's "Unhandled error"
+    # lines about it, printed as the driver exits, would follow the driver's own one line.
+    os.environ.setdefault("RAY_IGNORE_UNHANDLED_ERRORS", "1")
     import ray
     mode = "0" if portable_numerics.is_on() else "1"  # TF's default (native) is 1
+    handlers = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
     try:
         ray.init(address=address, log_to_driver=True, ignore_reinit_error=True,
                  runtime_env={"env_vars": {portable_numerics.VARIABLE: mode}})
+        if threading.current_thread() is threading.main_thread():  # (only it may set one)
+            for number, handler in handlers.items():  # the driver's again: Ray's would end
+                if handler is not None:  # it with a C++ signal dump, not its one line
+                    signal.signal(number, handler)
     except (ConnectionError, RuntimeError, ValueError) as error:
         raise UsageError("--cluster %s: no Ray cluster answers there (%s); start one with "
                          "`ray start --head` or give its address, e.g. auto, host:6379 or "
                          "ray://host:10001" % (address, first_line(error)))
+
+
+ANSI = re.compile(r"\x1b\[[0-9;]*[A-Za-z]")  # a terminal's colour codes, as Ray's log lines have
+
+
+def plain(text):
+    """`text` without terminal colour codes."""
+    return ANSI.sub("", text)
 
 
 def first_line(error):
@@ -257,7 +276,16 @@ def imap(jobs, staging, inputs):
         while running:
             done, _ = ray.wait(list(running), num_returns=1)
             job = running.pop(done[0])
-            yield job, ray.get(done[0])
+            try:
+                reply = ray.get(done[0])
+            except ray.exceptions.RayTaskError:  # the unit's own error, as on a local worker
+                raise
+            except ray.exceptions.RayError as error:  # its node or worker was lost for good
+                raise UsageError(
+                    "unit %s failed on the cluster (%s: %s); the finished units are kept: "
+                    "when the cluster has its nodes back, run the same command again to "
+                    "resume" % (job.name, error.__class__.__name__, plain(first_line(error))))
+            yield job, reply
     finally:
         for reference in running:
             ray.cancel(reference, force=True)

@@ -10,13 +10,14 @@ import threading
 import time
 
 from thesis_repro.experiments.common import UsageError
+from thesis_repro.experiments.common.cluster import plain
 
 POLL_SECONDS = 1.0
 
 
 def _relay(label, stream, lock, tail):
     for raw in iter(stream.readline, b""):
-        line = raw.decode(errors="replace").rstrip("\n")
+        line = plain(raw.decode(errors="replace").rstrip("\n"))  # no colour codes
         tail[:] = (tail + [line])[-3:]
         with lock:
             sys.stdout.write("%s | %s\n" % (label, line))

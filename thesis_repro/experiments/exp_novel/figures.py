@@ -6,7 +6,7 @@ model-free DQNs, the oracle and the floor), each read where it is stored beside 
 | figure | what it shows |
 |---|---|
 | fig_novel_planning | per setting: each agent's success from every start on the training and the held-out placements, beside the oracle (the ceiling) and a random policy (the floor) |
-| fig_novel_models | per setting and arm: the agent slot's cell accuracy after 1, 5 and 10 steps, against chance; each object's own-slot R^2 |
+| fig_novel_models | per setting and arm (a row each): the agent slot's cell accuracy after 1, 5 and 10 steps, against chance; each object's own-slot R^2 |
 
 Bars and points are means over the seeds with their 95% bootstrap intervals; dots are the
 seeds' own values.
@@ -118,7 +118,8 @@ def _floor_lines(ax, controls, setting, number):
         return
     for split in SPLITS:
         value = controls["over_seeds"][setting]["floor"][split][number]
-        ax.axhline(value, color=FLOOR_COLOUR, linestyle=SPLIT_STYLES[split], linewidth=1)
+        ax.axhline(value, color=FLOOR_COLOUR, linestyle=SPLIT_STYLES[split], linewidth=1,
+                   zorder=0.5)  # behind the bars
 
 
 def draw_planning(out_dir, path):
@@ -208,32 +209,28 @@ def _chance(root, setting):
 
 
 def draw_models(out_dir, path):
-    """Per setting (rows) and arm: the agent slot's cell accuracy after k steps against
+    """One row per setting and arm: the agent slot's cell accuracy after k steps against
     chance, and each object's own-slot R^2."""
     root = os.path.dirname(os.path.abspath(out_dir))
     arms = _arms(root)
-    fig, axes = plt.subplots(len(SETTINGS), 2 * len(arms), figsize=(5.2 * len(arms) * 2 / 1.6,
-                                                                    3.8 * len(SETTINGS)),
-                             squeeze=False)
-    letters = iter("abcdefghijklmnop")
-    for row, setting in zip(axes, SETTINGS):
-        for column, (arm, metrics) in enumerate(arms):
-            accuracy, r2 = row[2 * column], row[2 * column + 1]
-            _accuracy_panel(accuracy, metrics, arm.prefix + (setting,), setting,
-                            _chance(root, setting))
-            _decoupling_panel(r2, metrics, arm.prefix, setting)
-            name = arm.label.replace("\n", " ")
-            accuracy.set_title("%s) %s, %s:\ntransitions" % (
-                next(letters), SETTING_TITLES[setting], name), fontsize=8)
-            r2.set_title("%s) %s, %s:\neach slot's own object" % (
-                next(letters), SETTING_TITLES[setting], name), fontsize=8)
+    rows = [(setting, arm, metrics) for setting in SETTINGS for arm, metrics in arms]
+    fig, axes = plt.subplots(len(rows), 2, figsize=(11, 3.3 * len(rows) + 1.2), squeeze=False)
+    letters = iter("abcdefghijklmnopqrstuvwxyz")
+    for (setting, arm, metrics), (accuracy, r2) in zip(rows, axes):
+        _accuracy_panel(accuracy, metrics, arm.prefix + (setting,), setting,
+                        _chance(root, setting))
+        _decoupling_panel(r2, metrics, arm.prefix, setting)
+        name = "%s, %s" % (SETTING_TITLES[setting], arm.label.replace("\n", " "))
+        accuracy.set_title("%s) %s:\nthe agent's cell after k steps" % (next(letters), name),
+                           fontsize=9)
+        r2.set_title("%s) %s:\neach slot's own object" % (next(letters), name), fontsize=9)
     handles, labels = axes[0][0].get_legend_handles_labels()
     handles += [Patch(facecolor=plots.KIND_COLOURS[k], edgecolor="black") for k in KINDS]
     labels += ["R^2 bars: %s" % plots.LATENT_KIND_LABELS[k] for k in KINDS]
-    plots.legend_below(fig, handles, labels, ncol=4)
-    fig.suptitle("The latent world models on seen and held-out placements, per objective arm "
-                 "(mean, 95% interval; R^2: seeds as dots)", fontsize=10)
-    fig.tight_layout(rect=(0, 0.1, 1, 0.95))
+    plots.legend_below(fig, handles, labels, ncol=3)
+    fig.suptitle("The latent world models on seen and held-out placements, per objective "
+                 "arm\n(mean, 95% interval; R^2: seeds as dots)", fontsize=10)
+    fig.tight_layout(rect=(0, 1.0 / (3.3 * len(rows) + 1.2), 1, 1 - 0.5 / (3.3 * len(rows) + 1.2)))
     plots.save(fig, path)
 
 
