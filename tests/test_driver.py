@@ -829,3 +829,16 @@ def test_no_test_benchmark_or_script_reads_a_file_outside_the_checkout():
     assert OUTSIDE.findall(before)  # what step_speed.py read before
     assert {"gnn_step.py", "cswm_step.py"} <= set(os.listdir(os.path.join(ROOT, "benchmarks",
                                                                         "peers")))
+
+
+def test_a_maze_run_does_not_load_minigrid(tmp_path):
+    """5.2.1 renders no room: its run, fingerprints included, imports no gym_minigrid (in a
+    fresh process, so that no other test's import counts)."""
+    code = ("import sys, run_experiments\n"
+            "assert run_experiments.main(['--experiment', '5.2.1', '--quick', '--only', "
+            "'fixed_3x3_no_rooms', '--out', %r]) == 0\n"
+            "print(sorted(m for m in sys.modules if m.startswith('gym_minigrid')))\n"
+            % str(tmp_path))
+    printed = subprocess.run([sys.executable, "-c", code], cwd=ROOT, check=True,
+                             stdout=subprocess.PIPE).stdout.decode()
+    assert printed.strip().splitlines()[-1] == "[]", printed[-2000:]

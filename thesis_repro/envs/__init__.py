@@ -2,6 +2,7 @@
 
   maze.py        Environment 1 (Sec 5.1): the grid maze of object positions, Fig 5.5's layouts
   minigrid.py    Environment 2 (Sec 5.2.3): MiniGrid's 5x5 room, seen as pixels
+  pixels.py      its sizes (grid side, tile pixels), for what needs them without MiniGrid
   shapes.py      C-SWM's 2D shapes (Appendix E)
   encoding.py    graph and vector encodings of a state (Fig 4.1)
   experience.py  random-policy experience buffers of any of them (Algorithm 5)

@@ -13,9 +13,8 @@ from gym_minigrid.minigrid import Ball, Goal
 from gym_minigrid.wrappers import RGBImgObsWrapper
 
 from thesis_repro.envs.maze import MOVES, check_action  # the maze's four moves, no turning
+from thesis_repro.envs.pixels import SIZE, TILE  # noqa: F401  (SIZE, TILE: of this room)
 
-SIZE = 5  # Sec 5.2.3: a 5x5 grid (MiniGrid's EmptyEnv(size=7) with its outer walls)
-TILE = 10  # Sec 5.2.3: "tiles have a pixel size of 10"
 START, GOAL = (0, 0), (SIZE - 1, SIZE - 1)  # interior cells of Fig 5.8
 MAX_STEPS = 50  # Table 5.4 'Maximum steps per episode'
 REWARD_GOAL = 1.0  # Eq 5.2, reaching the terminal state

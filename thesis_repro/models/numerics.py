@@ -19,7 +19,7 @@ import hashlib
 import numpy as np
 
 from thesis_repro.configs import LATENT
-from thesis_repro.envs.minigrid import SIZE, TILE
+from thesis_repro.envs.pixels import SIZE, TILE  # not envs.minigrid: no MiniGrid loaded
 from thesis_repro.models.latent import LatentWorldModel
 from thesis_repro.models.training import EnvironmentModel
 
