@@ -137,6 +137,61 @@ def test_a_cluster_that_does_not_answer_is_refused_in_one_line_before_any_work(
     assert os.listdir(str(tmp_path)) == []
 
 
+def _listening_sockets():
+    """`{socket inode: (address, port)}` of every listening TCP socket of this machine."""
+    import socket
+    import struct
+    found = {}
+    for family, name in ((socket.AF_INET, "tcp"), (socket.AF_INET6, "tcp6")):
+        with open("/proc/net/" + name) as handle:
+            for line in handle.readlines()[1:]:
+                fields = line.split()
+                if fields[3] != "0A":  # LISTEN
+                    continue
+                address, port = fields[1].split(":")
+                packed = b"".join(struct.pack("<I", int(address[i:i + 8], 16))
+                                  for i in range(0, len(address), 8))
+                found[fields[9]] = (socket.inet_ntop(family, packed), int(port, 16))
+    return found
+
+
+def _listeners(pids):
+    """`[(process name, address, port)]`: what the processes `pids` listen on."""
+    sockets, out = _listening_sockets(), []
+    for pid in pids:
+        try:
+            name = open("/proc/%d/comm" % pid).read().strip()
+            links = [os.readlink("/proc/%d/fd/%s" % (pid, fd))
+                     for fd in os.listdir("/proc/%d/fd" % pid)]
+        except OSError:  # ended meanwhile
+            continue
+        out += [(name,) + sockets[link[8:-1]] for link in links
+                if link.startswith("socket:[") and link[8:-1] in sockets]
+    return out
+
+
+# What Ray 2.7.2 opens beyond loopback, which no option of it closes: its C++ gRPC servers
+# (the GCS, each raylet's node and object managers) bind every interface, and so does the
+# head's Ray Client server, and each node's agents bind the machine's own address, since
+# Ray puts that in place of `--node-ip-address 127.0.0.1`. The README says so.
+WILDCARD = ("::", "0.0.0.0")
+OPEN_BEYOND_LOOPBACK = {"gcs_server", "raylet", "python"}  # python: client server, agents
+
+
+def test_what_the_test_cluster_listens_on_beyond_loopback_is_what_ray_272_opens(ray_cluster):
+    """Fails if Ray starts to bind a service of the test cluster to loopback alone (then
+    the project should keep it there) or opens one more beyond it."""
+    listeners = _listeners(ray_cluster.processes())
+    beyond = {(name, address) for name, address, _ in listeners
+              if not address.startswith("127.") and address != "::1"}
+    assert {name for name, _ in beyond} == OPEN_BEYOND_LOOPBACK, sorted(beyond)
+    assert {name for name, address in beyond if address in WILDCARD} >= {"gcs_server",
+                                                                         "raylet"}
+    port = int(ray_cluster.address.rsplit(":", 1)[1])
+    assert [a for n, a, p in listeners if p == port] and all(
+        a in WILDCARD for n, a, p in listeners if p == port)  # the head's GCS, everywhere
+
+
 def test_a_port_out_of_range_is_not_an_address(capsys, tmp_path):
     err = refused(capsys, ["--experiment", "E", "--quick", "--out", str(tmp_path),
                            "--cluster", "127.0.0.1:99999"])
