@@ -43,7 +43,7 @@ README_5_2_3 = "5.2.3/README.md#the-thesiss-claims-against-these-numbers"
 README_5_2_4 = "5.2.4/README.md#the-thesiss-claims-against-these-numbers"
 README_REWARD_CAUSE = "reward_cause/README.md#the-thesiss-claims-against-these-numbers"
 README_OUTPUT_INIT = "output_init/README.md#the-thesiss-claims-against-these-numbers"
-README_NOVEL = "novel/README.md#the-verdict-rules-fixed-before-the-thesis-setting-run"
+README_NOVEL = "novel/README.md#the-verdicts"
 
 
 def seed_one_5_2_1(stored, key):
