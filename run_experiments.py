@@ -29,8 +29,17 @@ EXIT_INTERRUPTED = 130  # Ctrl-C (128 + SIGINT), as shells report it
 EXIT_TERMINATED = 143  # SIGTERM (128 + SIGTERM)
 
 
-class Terminated(Exception):
-    """SIGTERM, raised in the main process so that the run ends like Ctrl-C."""
+class Terminated(KeyboardInterrupt):
+    """SIGTERM, raised in the main process so that the run ends like Ctrl-C.
+
+    A KeyboardInterrupt, because Ray's blocking calls (`--cluster`) check for signals
+    themselves and pass on a KeyboardInterrupt alone, as one of their own: they would drop
+    any other exception. So the driver also keeps that SIGTERM came (`SIGTERM_CAME`) to
+    choose its exit code.
+    """
+
+
+SIGTERM_CAME = threading.Event()
 
 
 def parse_args(argv):
@@ -39,6 +48,7 @@ def parse_args(argv):
 
 
 def _terminate(signum, frame):
+    SIGTERM_CAME.set()
     raise Terminated()
 
 
@@ -61,6 +71,7 @@ def sigterm_raises_terminated():
 
 
 def main(argv=None):
+    SIGTERM_CAME.clear()  # (main runs more than once in one process: the tests)
     parser, args = parse_args(sys.argv[1:] if argv is None else argv)
     if args.quick:  # the quick reference's mode, on every CPU (README, "Reproducibility")
         try:
@@ -84,10 +95,10 @@ def main(argv=None):
                 execute(args, plan(args, chosen_ids(args)))
     except UsageError as error:  # one line, no usage: the options were fine, the paths not
         parser.exit(2, "%s: error: %s\n" % (parser.prog, error))
-    except (KeyboardInterrupt, Terminated) as stop:
+    except KeyboardInterrupt:  # Ctrl-C, or SIGTERM (Terminated)
         sys.stderr.write("run_experiments.py: interrupted; the results folders are as they "
                          "were before this run\n")
-        return EXIT_TERMINATED if isinstance(stop, Terminated) else EXIT_INTERRUPTED
+        return EXIT_TERMINATED if SIGTERM_CAME.is_set() else EXIT_INTERRUPTED
     return 0
 
 

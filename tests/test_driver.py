@@ -668,11 +668,11 @@ def test_a_run_interrupted_mid_unit_resumes_after_the_unit_s_last_finished_epoch
     from thesis_repro.models.latent import LatentWorldModel
     epoch_of, epochs = LatentWorldModel.train_epoch, []
 
-    def interrupt_the_second_epoch(model, data, rng):
+    def interrupt_the_second_epoch(model, data, rng, negatives=None):
         epochs.append(1)
         if len(epochs) == 2:
             raise KeyboardInterrupt()  # what the driver makes of SIGTERM and Ctrl-C
-        return epoch_of(model, data, rng)
+        return epoch_of(model, data, rng, negatives)
     monkeypatch.setattr(LatentWorldModel, "train_epoch", interrupt_the_second_epoch)
     one_unit = ["--experiment", "E", "--quick", "--only", "cswm", "--out", str(tmp_path)]
     assert run_experiments.main(one_unit) == 130  # no unit finished, one epoch did

@@ -89,8 +89,8 @@ def test_the_buffer_sizes_come_from_coverage():
 
 
 def test_the_model_free_dqn_acts_on_a_held_out_placement_without_learning(monkeypatch):
-    agent = DQNAgent(state_dim=4, num_actions=4, config=configs.DQN_LATENT, seed=3)
-    state = np.array([1, 1, 0, 3], np.float32)
+    agent = DQNAgent(state_dim=10, num_actions=4, config=configs.DQN_LATENT, seed=3)
+    state = np.array([0, 1, 0, 1, 1, 1, 0, 0, 0, 3], np.float32)  # goal (1, 1), agent (0, 3)
     before = agent.q_values(state[None]).copy()
     for method in ("observe", "update"):
         monkeypatch.setattr(DQNAgent, method, lambda *a, **k: pytest.fail("it learned"))

@@ -51,9 +51,11 @@ def connect(address):
     # A task cancelled on Ctrl-C or SIGTERM is one the run gave up: Ray's "Unhandled error"
     # lines about it, printed as the driver exits, would follow the driver's own one line.
     os.environ.setdefault("RAY_IGNORE_UNHANDLED_ERRORS", "1")
+    # The driver's handlers, before Ray's: importing Ray sets a SIGTERM handler that exits
+    # with status 15, and ray.init more.
+    handlers = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
     import ray
     mode = "0" if portable_numerics.is_on() else "1"  # TF's default (native) is 1
-    handlers = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
     try:
         ray.init(address=address, log_to_driver=True, ignore_reinit_error=True,
                  runtime_env={"env_vars": {portable_numerics.VARIABLE: mode}})

@@ -75,11 +75,13 @@ def _number(metrics, path):
     return entry["mean"], tuple(entry["ci95"]), [v for v in seeds if v is not None]
 
 
-def _arms(root):
-    """The arms stored beside `novel`, with their metrics."""
-    out = []
+def _arms(out_dir):
+    """The arms with their metrics: `novel`'s own, in `out_dir` (the folder being drawn),
+    then those stored beside it."""
+    root, out = os.path.dirname(os.path.abspath(out_dir)), []
     for arm in ARMS:
-        metrics = _stored(root, arm.folder)
+        metrics = (read_json(os.path.join(out_dir, "metrics.json")) if arm.folder == "novel"
+                   else _stored(root, arm.folder))
         if metrics is not None and all(p in metrics["over_seeds"] for p in arm.prefix):
             out.append((arm, metrics))
     return out
@@ -93,11 +95,11 @@ def _bar(ax, x, width, number, colour, shade):
     ax.plot(np.full(len(seeds), x), seeds, "o", color="black", markersize=2)
 
 
-def _planning_groups(root, setting):
+def _planning_groups(out_dir, root, setting):
     """`[(tick label, colour, {split: number})]`: each arm's two latent-world DQNs, then
     the controls."""
     groups = []
-    for arm, metrics in _arms(root):
+    for arm, metrics in _arms(out_dir):
         for kind in KINDS:
             groups.append(("%s\n%s" % (plots.LATENT_KIND_LABELS[kind], arm.label), COLOURS[kind],
                            {s: _number(metrics, arm.prefix + (setting, PLANNING, kind,
@@ -128,7 +130,7 @@ def draw_planning(out_dir, path):
     fig, axes = plt.subplots(len(SETTINGS), 1, figsize=(12, 4.2 * len(SETTINGS)),
                              squeeze=False)
     for letter, ax, setting in zip("ab", axes[:, 0], SETTINGS):
-        groups, controls = _planning_groups(root, setting)
+        groups, controls = _planning_groups(out_dir, root, setting)
         for i, (_, colour, numbers) in enumerate(groups):
             for j, split in enumerate(SPLITS):
                 if numbers[split] is not None:
@@ -137,6 +139,8 @@ def draw_planning(out_dir, path):
         ax.set_xticks(range(len(groups)))
         ax.set_xticklabels([g[0] for g in groups], fontsize=7)
         ax.set_xlim(-0.6, len(groups) - 0.4)
+        ax.set_xlabel("agent (the world it plans in: model and objective arm; the controls)",
+                      fontsize=8)
         ax.set_ylim(0, 1.05)
         ax.set_ylabel("success rate\n(share of start cells reaching the goal)")
         ax.set_title("%s) %s" % (letter, SETTING_TITLES[setting]), fontsize=10)
@@ -212,7 +216,7 @@ def draw_models(out_dir, path):
     """One row per setting and arm: the agent slot's cell accuracy after k steps against
     chance, and each object's own-slot R^2."""
     root = os.path.dirname(os.path.abspath(out_dir))
-    arms = _arms(root)
+    arms = _arms(out_dir)
     rows = [(setting, arm, metrics) for setting in SETTINGS for arm, metrics in arms]
     fig, axes = plt.subplots(len(rows), 2, figsize=(11, 3.3 * len(rows) + 1.2), squeeze=False)
     letters = iter("abcdefghijklmnopqrstuvwxyz")
