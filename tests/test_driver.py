@@ -19,6 +19,7 @@ import tensorflow as tf
 
 import run_experiments
 from conftest import refused
+from thesis_repro import plots
 from thesis_repro.driver import runs
 from thesis_repro.experiments import (IMPLEMENTED, RECORDS, REGISTRY, SWEPT, common, load,
                                       maze_training, select)
@@ -98,7 +99,7 @@ class _Drawn(object):
         self.figures = {}
         original = matplotlib.figure.Figure.savefig
 
-        self.unlabelled, self.buried, self.titles = {}, {}, {}
+        self.unlabelled, self.buried, self.titles, self.small = {}, {}, {}, {}
 
         def savefig(figure, path, **kwargs):
             name = os.path.splitext(os.path.basename(str(path)))[0]
@@ -108,14 +109,53 @@ class _Drawn(object):
                                      for problem in _unlabelled(ax)]
             self.buried[name] = [text for ax in figure.axes for text in _buried(ax)]
             self.titles[name] = [ax.get_title() for ax in figure.axes]
+            self.small[name] = _too_small(figure, kwargs.get("dpi", figure.dpi))
             return original(figure, path, **kwargs)
         monkeypatch.setattr(matplotlib.figure.Figure, "savefig", savefig)
+
+
+def _too_small(figure, dpi):
+    """The texts of `figure` smaller than `plots.MIN_TEXT_PX` where a README shows it
+    (`plots.README_WIDTH_PX` wide at most), with their size in pixels."""
+    return [("%.1f px" % size, text) for size, text in plots.text_sizes_at_readme_width(
+        figure, dpi) if size < plots.MIN_TEXT_PX]
+
+
+def test_a_text_is_too_small_where_a_wide_figure_is_shrunk_to_the_readme():
+    narrow, wide = (matplotlib.pyplot.figure(figsize=(width, 2)) for width in (9.6, 19.2))
+    for figure in (narrow, wide):
+        figure.text(0.5, 0.5, "8 pt", fontsize=8)
+    assert _too_small(narrow, plots.DPI) == []  # 10 px: 864 px wide, not shrunk
+    assert _too_small(wide, plots.DPI) == [("5.1 px", "8 pt")]  # 10 px x 880 / 1728
+    assert [text for _, text in _too_small(narrow, 60)] == ["8 pt"]  # 6.7 px
+    for figure in (narrow, wide):
+        matplotlib.pyplot.close(figure)
+
+
+def test_a_value_map_writes_zero_without_its_sign_and_light_on_dark_cells():
+    figure, ax = matplotlib.pyplot.subplots()
+    grid = np.array([[-0.001, -1.0], [-0.5, np.nan]])
+    plots.value_map(ax, grid, start=(1, 0), target=(1, 1), low=-1.0, high=0.0, title="V")
+    written = {t.get_text(): t.get_color() for t in ax.texts}
+    assert written["0.00"] == "black" and "-0.00" not in written  # viridis' top is light
+    assert written["-1.00"] == "white"  # viridis' bottom is dark
+    matplotlib.pyplot.close(figure)
+
+
+def test_the_largest_reward_stands_beside_the_colour_scale_of_the_others():
+    figure, ax = matplotlib.pyplot.subplots()
+    rewards = np.array([-0.8, -0.1, 1.0])
+    points = plots.reward_scatter(ax, np.arange(3.0), np.arange(3.0), rewards)
+    assert points.norm.vmin == -0.8 and points.norm.vmax == -0.1
+    assert ax.get_legend_handles_labels()[1] == ["reward 1.00 (off the colour scale)"]
+    matplotlib.pyplot.close(figure)
 
 
 def _unlabelled(ax):
     """What a reader cannot name on `ax`: a colour bar without its one label, or a data
     axis without an x or a y label. An image panel without ticks (an observation, a mask)
-    is exempt when its title says what it shows."""
+    is exempt when its title says what it shows; panels that share their x axis may name
+    it once (under the bottom one)."""
     bar = getattr(ax, "_colorbar", None)
     if bar is not None:
         label = ax.get_ylabel() if bar.orientation == "vertical" else ax.get_xlabel()
@@ -124,8 +164,10 @@ def _unlabelled(ax):
                                                        or ax.get_yticks().size))
     if image_panel:
         return [] if ax.get_title().strip() else ["image panel without a title"]
+    shared_x = " ".join(other.get_xlabel() for other in
+                        ax.get_shared_x_axes().get_siblings(ax))
     return ["%s axis without a label (%r)" % (axis, ax.get_title()) for axis, label in (
-        ("x", ax.get_xlabel()), ("y", ax.get_ylabel())) if not label.strip()]
+        ("x", shared_x), ("y", ax.get_ylabel())) if not label.strip()]
 
 
 def _buried(ax):
@@ -211,6 +253,7 @@ def test_plot_only_redraws_every_figure_byte_for_byte_and_each_draws_its_data(
         assert _inked_share(folder / (name + ".png")) > 0.03, name  # not a blank canvas
         assert drawn.unlabelled[name] == [], name  # every axis and colour bar named
         assert drawn.buried[name] == [], name  # no path drawn over a written value
+        assert drawn.small[name] == [], name  # legible where a README shows it
         assert _unlettered(drawn.titles[name], cited_panels().get(name, set())
                            - NOT_IN_QUICK.get(name, set())) == [], name  # as the READMEs cite
     originals = sorted(original.glob("*.png"))
@@ -234,6 +277,7 @@ def test_reward_cause_redraws_its_figure_byte_for_byte_a_panel_per_condition(
     panels = drawn.figures["fig_reward_gradients"]
     assert len(panels) == len(CONDITIONS) and all(count > 0 for count in panels), panels
     assert drawn.unlabelled["fig_reward_gradients"] == []
+    assert drawn.small["fig_reward_gradients"] == []
     for name in ("fig_reward_gradients.png", "summary.md"):
         assert (folder / name).read_bytes() == (quick_reward_cause / name).read_bytes(), name
 
@@ -254,6 +298,7 @@ def test_novel_redraws_its_figures_byte_for_byte_every_axis_named(quick_novel, c
     for name, artists in drawn.figures.items():
         assert all(count > 0 for count in artists), (name, artists)
         assert drawn.unlabelled[name] == [], name
+        assert drawn.small[name] == [], name
     for name in [n + ".png" for n in figures_novel.FIGURES] + ["summary.md"]:
         assert (folder / name).read_bytes() == (quick_novel / name).read_bytes(), name
 

@@ -10,6 +10,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.patheffects  # noqa: E402
 import matplotlib.pyplot as plt  # noqa: E402
+import matplotlib.text  # noqa: E402
 import numpy as np  # noqa: E402
 
 DPI = 90
@@ -17,12 +18,25 @@ KIND_COLOURS = {"gnn": "tab:blue", "nn": "tab:orange"}  # a model kind's colour 
 LATENT_KIND_LABELS = {"gnn": "GNN", "nn": "object-oriented NN"}  # Sec 4.3, 5.2.3
 CELL_AXES = ("x (cell)", "y (cell)")
 TERMINAL_COLOUR = "lightgrey"
+# How a README shows a figure: GitHub's column is about 880 px wide and shrinks a wider PNG
+# to it. Every text of a figure stays at least MIN_TEXT_PX there (its font size in pixels;
+# a digit is about 0.7 of that): 8 pt at DPI on a figure at most that wide.
+README_WIDTH_PX = 880
+MIN_TEXT_PX = 10
 
 
 def save(fig, path):
     """Write `fig` to `path` as PNG and free it."""
     fig.savefig(path, dpi=DPI)
     plt.close(fig)
+
+
+def text_sizes_at_readme_width(fig, dpi=DPI):
+    """`[(font size in pixels as a README shows `fig`, text)]` of each visible text."""
+    scale = min(1.0, README_WIDTH_PX / (fig.get_figwidth() * dpi))
+    return [(text.get_fontsize() * dpi / 72.0 * scale, text.get_text())
+            for text in fig.findobj(matplotlib.text.Text)
+            if text.get_visible() and text.get_text().strip()]
 
 
 def colour_bar(fig, image, ax, label):
@@ -54,19 +68,24 @@ def cell_axes(ax, size):
 
 # The latent models' loss terms (Eq 4.6, 4.7, 5.3), in drawing order: the total last and
 # dashed, so that where it equals one term (the hinge) both stay visible.
+# The reward term is a wide pale band under the others: where it nears the hinge (a reward
+# model that learned little, 5.2.3) both stay visible.
 TERM_STYLES = {"hinge": ("tab:green", "hinge", "-"), "positive": ("tab:blue", "positive", "-"),
-               "reward": ("tab:red", "reward", "-"), "total": ("black", "total", "--")}
+               "reward": ("tab:red", "reward (wide, under the others)", "-"),
+               "total": ("black", "total", "--")}
+TERM_WIDTHS = {"reward": dict(linewidth=4.5, alpha=0.45, zorder=1.5)}
 
 
 def term_lines(terms, total_label="total"):
     """`loss_panel`'s curves of a latent model's loss terms `{term: per-epoch values}`, each
     term it has in `TERM_STYLES`'s order and style."""
     return [(terms[term], dict(color=colour, linestyle=style,
-                               label=total_label if term == "total" else label))
+                               label=total_label if term == "total" else label,
+                               **TERM_WIDTHS.get(term, {})))
             for term, (colour, label, style) in TERM_STYLES.items() if term in terms]
 
 
-def loss_panel(ax, curves, ylabel, title, log=True):
+def loss_panel(ax, curves, ylabel, title, log=True, legend=True):
     """Per-epoch curves `[(values, {'color', 'linestyle', 'label'}), ...]` on one axis,
     the quantity named on y, the legend outside the frame."""
     for values, style in curves:
@@ -77,7 +96,8 @@ def loss_panel(ax, curves, ylabel, title, log=True):
     ax.set_xlabel("epoch")
     ax.set_ylabel(ylabel)
     ax.set_title(title, fontsize=10)
-    legend_outside(ax)
+    if legend:  # (else the figure's one legend, `figure_legend`)
+        legend_outside(ax)
 
 
 def value_range(grids, target):
@@ -110,24 +130,41 @@ def value_map(ax, grid, start, target, low, high, title, target_label="T", cmap=
     image = ax.imshow(np.ma.masked_invalid(shown), cmap=colours, vmin=low, vmax=high,
                       origin="upper", extent=(-0.5, size - 0.5, size - 0.5, -0.5))
     ax.add_patch(plt.Rectangle((tx - 0.5, ty - 0.5), 1, 1, color=TERMINAL_COLOUR, zorder=1))
-    font = 8 if size > 3 else 10
+    font = 9 if size > 3 else 11
     for y in range(size):
         for x in range(size):
             if np.isfinite(shown[y, x]):
-                ax.text(x, y + 0.3, "%.2f" % shown[y, x], ha="center", va="center",
-                        fontsize=font, color="black", zorder=TEXT_ZORDER,
-                        path_effects=HALO)
-    ax.text(tx, ty + 0.3, "terminal", ha="center", va="center", fontsize=font - 1,
+                ax.text(x, y + 0.3, cell_value(shown[y, x]), ha="center", va="center",
+                        fontsize=font, zorder=TEXT_ZORDER, **_on_cell(image, shown[y, x]))
+    ax.text(tx, ty + 0.3, "terminal", ha="center", va="center", fontsize=8,
             zorder=TEXT_ZORDER, path_effects=HALO)
     for (x, y), colour, label in ((start, "tab:red", "S"), (target, "tab:green",
                                                             target_label)):
         ax.add_patch(plt.Rectangle((x - 0.44, y - 0.44), 0.88, 0.88, fill=False,
                                    edgecolor=colour, linewidth=3, zorder=3))
-        ax.text(x - 0.38, y - 0.38, label, color=colour, fontsize=10, weight="bold",
-                ha="left", va="top", zorder=TEXT_ZORDER)
+        ax.text(x - 0.38, y - 0.38, label, color=colour, fontsize=11, weight="bold",
+                ha="left", va="top", zorder=TEXT_ZORDER, path_effects=HALO)
     ax.set_title(title, fontsize=9)
     cell_axes(ax, size)
     return image
+
+
+DARK_HALO = [matplotlib.patheffects.withStroke(linewidth=2.5, foreground="black")]
+
+
+def _on_cell(image, value):
+    """How a value is written on its cell's colour: black on a white halo on a light cell,
+    white on a black halo on a dark one."""
+    red, green, blue, _ = image.cmap(image.norm(value))
+    if 0.299 * red + 0.587 * green + 0.114 * blue > 0.5:  # luma (ITU-R BT.601)
+        return dict(color="black", path_effects=HALO)
+    return dict(color="white", path_effects=DARK_HALO)
+
+
+def cell_value(value):
+    """A value map's cell value at two decimals, without a minus sign on a rounded zero."""
+    text = "%.2f" % value
+    return "0.00" if text == "-0.00" else text
 
 
 ARROW = 0.2  # cells: the length of the arrow head drawn at the middle of every step
@@ -163,13 +200,33 @@ def path_line(ax, path, colour, label, linestyle="-", width=2.5, offset=0.0):
     return None
 
 
-def figure_legend(fig, axes, ncol):
-    """`legend_below` with every labelled artist of `axes`, each label once."""
+def reward_scatter(ax, x, y, rewards, **style):
+    """Points coloured by reward on the scale of every reward but the largest (the goal's
+    +1, which would leave the others one colour), those with the largest drawn as red-edged
+    stars. Returns the coloured points for `colour_bar`."""
+    rewards = np.asarray(rewards)
+    top = rewards.max()
+    rest = rewards < top
+    low, high = (rewards[rest].min(), rewards[rest].max()) if rest.any() else (top, top)
+    points = ax.scatter(x[rest], y[rest], c=rewards[rest], cmap="viridis", vmin=low,
+                        vmax=high, **style)
+    ax.scatter(x[~rest], y[~rest], marker="*", s=120, facecolor="gold", edgecolor="tab:red",
+               linewidth=1, zorder=5, label="reward %.2f (off the colour scale)" % top)
+    return points
+
+
+def labelled(axes):
+    """`(handles, labels)` of every labelled artist of `axes`, each label once."""
     handles = {}
     for ax in axes:
         for handle, label in zip(*ax.get_legend_handles_labels()):
             handles.setdefault(label, handle)
-    return legend_below(fig, list(handles.values()), list(handles), ncol)
+    return list(handles.values()), list(handles)
+
+
+def figure_legend(fig, axes, ncol):
+    """`legend_below` with every labelled artist of `axes`, each label once."""
+    return legend_below(fig, *labelled(axes), ncol)
 
 
 def write_markdown(path, lines):

@@ -40,8 +40,11 @@ CURVE_LABELS = {"train_loss": ("training loss, sum over batches", "training loss
                 "test_error": ("test MSE (whole test set)", "test error")}
 LEGEND_INCHES = 0.8  # under the panels of Fig 6.2 and F.5: their one legend, two rows
 SHOWN_ERROR = 0.1  # Fig F.5 joins a prediction to its truth beyond this (cells)
-CONSTANT_STYLE = dict(color="tab:red", linestyle=":", linewidth=1.2,
-                      label="reward: MSE of the best constant (test-set variance)")
+# A wide pale band under the curves: a reward curve that learned nothing lies on it, and
+# both stay visible.
+CONSTANT_STYLE = dict(color="tab:red", linestyle="-", linewidth=6, alpha=0.25, zorder=1,
+                      label="reward: MSE of the best constant (test-set variance); a reward "
+                            "curve on this band learned nothing")
 
 
 def _letter(axes, ax):
@@ -89,7 +92,8 @@ def draw_curves(out_dir, regime, size, path):
     """Fig 6.1, 6.6, 6.8, F.1: a row per maze, train loss (left) and test error (right)."""
     curves = read_json(os.path.join(out_dir, "curves.json"))
     names = _layouts_of(out_dir, regime, size)
-    fig, axes = plt.subplots(len(names), 2, figsize=(13, 3.8 * len(names)), squeeze=False)
+    height = 3.4 * len(names) + LEGEND_INCHES
+    fig, axes = plt.subplots(len(names), 2, figsize=(9.7, height), squeeze=False)
     for row, name in enumerate(names):
         for col, (key, (ylabel, title)) in enumerate(CURVE_LABELS.items()):
             ax = axes[row, col]
@@ -99,13 +103,13 @@ def draw_curves(out_dir, regime, size, path):
                 for kind, history in curves[setting_name(regime, name)].items()
                 for part, style in PART_STYLES.items()]
             plots.loss_panel(ax, lines, ylabel, "%s %s: %s, %s maze" % (
-                _letter(axes, ax), title, name.replace("_", " "), regime))
+                _letter(axes, ax), title, name.replace("_", " "), regime), legend=False)
             if key == "test_error":  # where a reward model that learned nothing flattens
                 rewards = load_buffer(os.path.join(out_dir, "data", setting_name(
                     regime, name) + "_test.npz"))["rewards"]
                 ax.axhline(float(np.var(rewards)), **CONSTANT_STYLE)
-                plots.legend_outside(ax)
-    fig.tight_layout()
+    plots.figure_legend(fig, axes.reshape(-1), ncol=3)
+    fig.tight_layout(rect=(0, LEGEND_INCHES / height, 1, 1))
     plots.save(fig, path)
 
 
@@ -186,20 +190,21 @@ def draw_outliers(out_dir, path, setting="fixed_3x3_2_rooms"):
                          "" if far.any() else "\nevery prediction within %.1f cell of the "
                          "truth: they coincide" % SHOWN_ERROR), fontsize=10)
     _shared_limits(axes[0], layout["size"])
-    handles, labels = axes[0][0].get_legend_handles_labels()
-    plots.legend_below(fig, handles, labels, ncol=2)
+    plots.figure_legend(fig, axes[0], ncol=2)
     fig.tight_layout(rect=(0, 0.12, 1, 1))
     plots.save(fig, path)
 
 
 def _join_far(ax, true, guess, **style):
     """Lines from each true position `[n, 2]` to its prediction, above the markers, where
-    they lie more than `SHOWN_ERROR` cell apart; returns which do."""
+    they lie more than `SHOWN_ERROR` cell apart (and their legend entry if any does);
+    returns which do."""
     far = np.abs(true - guess).max(axis=1) > SHOWN_ERROR
     ax.plot(np.stack([true[far, 0], guess[far, 0]]), np.stack([true[far, 1], guess[far, 1]]),
             color="tab:orange", zorder=4, **style)
-    ax.plot([], [], color="tab:orange",
-            label="true to predicted (more than %.1f cell apart)" % SHOWN_ERROR)
+    if far.any():  # (a legend names only what is drawn)
+        ax.plot([], [], color="tab:orange",
+                label="true to predicted (more than %.1f cell apart)" % SHOWN_ERROR)
     return far
 
 

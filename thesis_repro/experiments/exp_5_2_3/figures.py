@@ -33,7 +33,7 @@ def draw_example(out_dir, kind, path):
     """Fig 6.14 / 6.18: an observation and its latent state (graph or vector)."""
     seed, data = _stored(out_dir, kind)
     slots = data["example_latents"]
-    fig, axes = plt.subplots(1, 2, figsize=(10, 4.5))
+    fig, axes = plt.subplots(1, 2, figsize=(9.6, 4.4))
     axes[0].imshow(data["example_image"])
     axes[0].set_title("a) observation (seed %d)" % seed)
     axes[0].axis("off")
@@ -65,9 +65,10 @@ def _draw_graph(ax, slots):
     pairs = [(i, j) for i in range(len(slots)) for j in range(i + 1, len(slots))]
     apart = {(i, j): float(np.linalg.norm(slots[i] - slots[j])) for i, j in pairs}
     coincide = [(i, j) for i, j in pairs if apart[i, j] < COINCIDE]
+    shown = [(i, j) for i, j in pairs if (i, j) not in coincide]  # an edge one can see
     for i, j in pairs:
         ax.plot(slots[[i, j], 0], slots[[i, j], 1], color="dimgrey", linewidth=2,
-                zorder=1, label="edge" if (i, j) == (0, 1) else None)
+                zorder=1, label="edge" if shown[:1] == [(i, j)] else None)
     for k, (x, y) in enumerate(slots):
         covered_by = sum(1 for i, j in coincide if i == k)
         ax.scatter([x], [y], s=NODE_SIZE * (1 + 1.6 * covered_by), color=SLOT_COLOURS[k],
@@ -79,8 +80,8 @@ def _draw_graph(ax, slots):
     ax.set_ylabel("node feature, dimension 2")
     plots.legend_outside(ax)
     ax.set_title("b) its state as a fully connected graph (node features)" + "".join(
-        "\nnodes %d and %d coincide (%.3f apart): concentric markers at their features"
-        % (i + 1, j + 1, apart[i, j]) for i, j in coincide), fontsize=10)
+        "\nnodes %d and %d coincide (%.3f apart): concentric markers,\ntheir edge too short "
+        "to see" % (i + 1, j + 1, apart[i, j]) for i, j in coincide), fontsize=10)
     _at_least_one_unit(ax, slots.astype(np.float64))
 
 
@@ -114,11 +115,11 @@ def draw_slots(out_dir, kind, path):
     """Fig 6.16 / 6.20: each slot's latent for every buffer sample, coloured by reward."""
     seed, data = _stored(out_dir, kind)
     latents, rewards = data["latents"], data["rewards"]
-    fig, axes = plt.subplots(1, latents.shape[1], figsize=(5.5 * latents.shape[1], 4.6),
-                             squeeze=False)
+    width = min(9.6, 4.8 * latents.shape[1])
+    fig, axes = plt.subplots(1, latents.shape[1], figsize=(width, 4.9), squeeze=False)
     for k, ax in enumerate(axes[0]):
-        points = ax.scatter(latents[:, k, 0], latents[:, k, 1], c=rewards, cmap="viridis",
-                            s=18, alpha=0.7)
+        points = plots.reward_scatter(ax, latents[:, k, 0], latents[:, k, 1], rewards, s=18,
+                                      alpha=0.7)
         names = _element_names(kind, k, latents.shape[2])
         ax.set_xlabel(names[0])
         ax.set_ylabel(names[1])
@@ -127,7 +128,8 @@ def draw_slots(out_dir, kind, path):
             if kind == "nn" else "node %d" % (k + 1)))
         plots.colour_bar(fig, points, ax, "reward of reaching the state")
     fig.suptitle("Latent state of all %d buffer samples (seed %d)" % (len(latents), seed))
-    fig.tight_layout()
+    plots.figure_legend(fig, axes[0][:1], ncol=1)
+    fig.tight_layout(rect=(0, 0.06, 1, 1))
     plots.save(fig, path)
 
 
@@ -150,13 +152,14 @@ def draw_masks(out_dir, kind, path):
     """Fig 6.17 / 6.21: the extractor's masks for the example observation (black: high)."""
     seed, data = _stored(out_dir, kind)
     masks = data["example_masks"]
-    fig, axes = plt.subplots(1, masks.shape[-1] + 1, figsize=(4 * (masks.shape[-1] + 1), 4))
+    panels = masks.shape[-1] + 1
+    fig, axes = plt.subplots(1, panels, figsize=(min(9.6, 3.3 * panels), 3.5))
     axes[0].imshow(data["example_image"])
     axes[0].set_title("observation")
     for k in range(masks.shape[-1]):
         image = axes[k + 1].imshow(masks[..., k], cmap="gray_r", vmin=0, vmax=1)
         axes[k + 1].set_title("object extraction, slot %d" % (k + 1))
-        plots.colour_bar(fig, image, axes[k + 1], "mask value (0-1)")
+        plots.colour_bar(fig, image, axes[k + 1], "mask value (black = 1, as the thesis)")
     for ax in axes:
         ax.set_xticks([])
         ax.set_yticks([])
@@ -170,15 +173,16 @@ def draw_pca(out_dir, path, kind="nn"):
     seed, data = _stored(out_dir, kind)
     vectors = data["latents"].reshape(len(data["latents"]), -1)
     components, explained = representation.principal_components(vectors, 2)
-    fig, ax = plt.subplots(figsize=(6.5, 5))
-    points = ax.scatter(components[:, 0], components[:, 1], c=data["rewards"], cmap="viridis",
-                        s=18, alpha=0.7)
+    fig, ax = plt.subplots(figsize=(6.5, 5.4))
+    points = plots.reward_scatter(ax, components[:, 0], components[:, 1], data["rewards"],
+                                  s=18, alpha=0.7)
     plots.colour_bar(fig, points, ax, "reward of reaching the state")
+    plots.figure_legend(fig, [ax], ncol=1)
     ax.set_xlabel("principal component 1 (%.0f%% of the variance)" % (100 * explained[0]))
     ax.set_ylabel("principal component 2 (%.0f%%)" % (100 * explained[1]))
     ax.set_title("PCA of the %d-d state vector, %s (seed %d)" % (
         vectors.shape[1], plots.LATENT_KIND_LABELS[kind], seed))
-    fig.tight_layout()
+    fig.tight_layout(rect=(0, 0.06, 1, 1))
     plots.save(fig, path)
 
 

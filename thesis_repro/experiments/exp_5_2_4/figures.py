@@ -39,7 +39,7 @@ def draw_training(out_dir, kind, path):
     history = read_json(os.path.join(out_dir, "histories.json"))[unit]
     scores = read_json(os.path.join(out_dir, "metrics.json"))[unit]
     episodes = np.arange(1, len(history["returns"]) + 1)
-    fig, axes = plots.plt.subplots(1, 2, figsize=(13, 4.6))
+    fig, axes = plots.plt.subplots(1, 2, figsize=(9.6, 5.0))
     losses = [np.nan if v is None else v for v in history["losses"]]
     axes[0].plot(episodes, losses, color="tab:blue")
     axes[0].set_yscale("log")
@@ -52,17 +52,17 @@ def draw_training(out_dir, kind, path):
                      label=label)
     optimal = scores["optimal_return"]
     axes[1].axhline(optimal, color="black", linestyle=":",
-                    label="optimal true return\nfrom the start (%.1f)" % optimal)
+                    label="optimal true return from the start (%.1f)" % optimal)
     low, high = axes[1].get_ylim()
     axes[1].set_ylim(low, max(high, optimal + 0.05 * (high - low)))  # keep the line in view
     axes[1].set_xlabel("episode")
     axes[1].set_ylabel("return of the episode\n(moving average over %d)" % MOVING_AVERAGE)
     axes[1].set_title("b) cumulative reward per episode", fontsize=10)
-    plots.legend_outside(axes[1])
+    plots.figure_legend(fig, axes, ncol=3)
     reading = configs.episode_end_line(record["config"])
     fig.suptitle("DQN trained in the latent space of the %s model (%s)\n%s" % (
-        plots.LATENT_KIND_LABELS[kind], unit.replace("_", " "), reading), fontsize=11)
-    fig.tight_layout()
+        plots.LATENT_KIND_LABELS[kind], unit.replace("_", " "), reading), fontsize=10)
+    fig.tight_layout(rect=(0, 0.1, 1, 1))
     plots.save(fig, path)
 
 
@@ -103,7 +103,9 @@ def draw_values(out_dir, kind, path):
     entry = read_json(os.path.join(out_dir, "maps.json"))[unit]
     panels = _value_panels(entry, read_json(os.path.join(out_dir, "metrics.json"))[unit],
                            config["dqn"]["gamma"], kind)
-    fig, axes = plots.plt.subplots(1, 3, figsize=(15, 5.1))
+    fig, grid_of_axes = plots.plt.subplots(2, 2, figsize=(9.6, 9.4))
+    fig.delaxes(grid_of_axes[1, 1])  # (the legend's place)
+    axes = list(grid_of_axes.reshape(-1)[:3])
     for ax, (grid, title, label, cmap, (low, high)) in zip(axes, panels):
         image = plots.value_map(ax, grid, entry["start"], entry["target"], low, high, title,
                                 target_label="G", cmap=cmap)
@@ -111,12 +113,14 @@ def draw_values(out_dir, kind, path):
     loops = plots.path_line(axes[0], entry["real_path"], "tab:blue", "greedy path in MiniGrid")
     if loops:
         axes[0].set_title(panels[0][1] + ", " + loops, fontsize=9)
-    plots.figure_legend(fig, axes, ncol=2)
-    fig.suptitle("DQN in the latent space of the %s model (%s): panels a and b each on their "
+    legend = fig.legend(*plots.labelled(axes), loc="center", bbox_to_anchor=(0.75, 0.27),
+                        fontsize=9)
+    legend.set_title("d) key", prop={"size": 9})
+    fig.suptitle("DQN in the latent space of the %s model (%s):\npanels a and b each on their "
                  "own colour scale, c centred on 0; the goal is terminal (grey)\n%s" % (
                      plots.LATENT_KIND_LABELS[kind], unit.replace("_", " "),
                      configs.episode_end_line(config)), fontsize=10)
-    fig.tight_layout(rect=(0, 0.1, 1, 0.95))
+    fig.tight_layout(rect=(0, 0, 1, 0.93), h_pad=2.5)
     plots.save(fig, path)
 
 

@@ -51,7 +51,9 @@ def draw_graph(out_dir, path):
     n_slots = len(slots)
     actions = np.zeros((n_slots, 4), dtype=int)
     actions[action // 4, action % 4] = 1
-    fig, axes = plt.subplots(1, 3, figsize=(16, 4.9))
+    fig, grid = plt.subplots(2, 2, figsize=(9.6, 8.8))
+    fig.delaxes(grid[1, 1])  # (the key's place)
+    axes = list(grid.reshape(-1)[:3])
     axes[0].imshow(data["example_image"])
     axes[0].set_title("observation (action: object %d %s)" % (action // 4,
                                                               DIRECTION_LABELS[action % 4]))
@@ -60,12 +62,12 @@ def draw_graph(out_dir, path):
     axes[1].set_title("a) latent state: nodes z_t^k in R^2, fully connected", fontsize=10)
     _graph(axes[2], slots, ["[%.2f %.2f | %s]" % (z[0], z[1], " ".join(map(str, a)))
                             for z, a in zip(slots, actions)])
-    axes[2].set_title("b) node inputs [z_t^k, a_t^k]; a_t^k one-hot over (%s), all zero\n"
-                      "for every object but the one that moves" % ", ".join(DIRECTION_LABELS),
-                      fontsize=10)
-    plots.legend_outside(axes[2])
+    axes[2].set_title("b) node inputs [z_t^k, a_t^k]; a_t^k one-hot over\n(%s), all zero "
+                      "but the moving object's" % ", ".join(DIRECTION_LABELS), fontsize=10)
+    fig.legend(*plots.labelled(axes[2:]), loc="center", bbox_to_anchor=(0.75, 0.27),
+               fontsize=9, title="key")
     fig.suptitle("Fig E.3 (%s)" % VARIANT_LABELS[variant], fontsize=10)
-    fig.tight_layout(rect=(0, 0, 1, 0.97))
+    fig.tight_layout(rect=(0, 0, 1, 0.97), h_pad=2.0)
     plots.save(fig, path)
 
 
@@ -87,6 +89,7 @@ def _graph(ax, slots, labels):
 
 
 ENCODING_COLUMNS = 3  # Fig E.4's panels a row
+LEGEND_INCHES = 0.8  # under Fig E.5's panels: their one legend
 
 
 def draw_encodings(out_dir, path):
@@ -97,8 +100,8 @@ def draw_encodings(out_dir, path):
     n_slots = latents.shape[1]
     size = int(positions.max()) + 1
     rows = -(-(n_slots + 1) // ENCODING_COLUMNS)  # the slots and the colour key, 3 a row
-    fig, grid = plt.subplots(rows, ENCODING_COLUMNS, figsize=(4.3 * ENCODING_COLUMNS,
-                                                              4.1 * rows), squeeze=False)
+    fig, grid = plt.subplots(rows, ENCODING_COLUMNS, figsize=(3.2 * ENCODING_COLUMNS,
+                                                              3.4 * rows), squeeze=False)
     axes = list(grid.flat)
     for ax in axes[n_slots + 1:]:
         ax.remove()
@@ -108,12 +111,13 @@ def draw_encodings(out_dir, path):
                    c=_cell_colours(positions[:, k], size))
         ax.set_title("slot %d: object %d (%s)\naffine R^2 %.3f, cell explains %.3f" % (
             k, k, SHAPES[k % 3], metrics[k]["object_position_affine_r2"],
-            metrics[k]["object_cell_variance_share"]), fontsize=10)
+            metrics[k]["object_cell_variance_share"]), fontsize=9)
         ax.set_xlabel("slot %d, latent dimension 1" % k)
         ax.set_ylabel("slot %d, latent dimension 2" % k)
-    fig.suptitle("Fig E.4: slot latents of %d training samples, coloured by the object's cell "
-                 "(red: x, blue: y)\n%s" % (len(latents), VARIANT_LABELS[variant]), fontsize=10)
-    fig.tight_layout(rect=(0, 0, 1, 0.95))
+    fig.suptitle("Fig E.4: slot latents of %d training samples, coloured by the object's\n"
+                 "cell (red: x, blue: y); %s" % (len(latents), VARIANT_LABELS[variant]),
+                 fontsize=10)
+    fig.tight_layout(rect=(0, 0, 1, 0.94))
     plots.save(fig, path)
 
 
@@ -121,7 +125,7 @@ def _colour_key(ax, size):
     """The colour of each cell, as the scatter panels use it."""
     cells = np.array([(x, y) for y in range(size) for x in range(size)], dtype=np.float64)
     ax.imshow(_cell_colours(cells, size).reshape(size, size, 3), origin="upper")
-    ax.set_title("colour key: the object's cell", fontsize=10)
+    ax.set_title("colour key: the object's cell", fontsize=9)
     plots.cell_axes(ax, size)
 
 
@@ -140,17 +144,20 @@ def draw_curves(out_dir, path):
     curves, theirs = read_json(os.path.join(out_dir, "curves.json")), authors_curve(out_dir)
     panels = [] if theirs is None else [
         ("(a) the C-SWM authors' code (tkipf/c-swm)", [(theirs, dict(
-            color="black", label="total\n(their log's 6 decimals:\nsteps of 1e-6 x\n"
-                                 "samples / batches)"))])]
+            color="black", label="total, the authors' code (from its log's per-sample loss "
+                                 "at 6 decimals: small losses show as steps)"))])]
     for variant, terms in curves.items():
         panels.append(("(%s) ours: %s" % ("abc"[len(panels) + (theirs is None)],
                                           VARIANT_LABELS[variant]),
                        plots.term_lines(terms)))
-    fig, axes = plt.subplots(1, len(panels), figsize=(6.2 * len(panels), 4.4), squeeze=False,
-                             sharey=True)
-    for ax, (title, lines) in zip(axes[0], panels):
-        plots.loss_panel(ax, lines, "loss (mean over the epoch's batches)", title)
-        ax.tick_params(axis="y", labelleft=True)  # one scale, read off every panel
+    height = 2.9 * len(panels) + LEGEND_INCHES
+    fig, axes = plt.subplots(len(panels), 1, figsize=(9.6, height), squeeze=False,
+                             sharex=True, sharey=True)  # one loss scale
+    for ax, (title, lines) in zip(axes[:, 0], panels):
+        plots.loss_panel(ax, lines, "loss (mean over\nthe epoch's batches)", title,
+                         legend=False)
+        ax.tick_params(axis="x", labelbottom=True)
+    plots.figure_legend(fig, axes[:, 0], ncol=3)
     config = read_json(os.path.join(out_dir, "run.json"))["config"]
     title = "Fig E.5: training losses on 2D shapes, %d episodes of %d steps" % (
         config["train_episodes"], config["train_steps"])
@@ -158,7 +165,7 @@ def draw_curves(out_dir, path):
         title += "\n(a), the authors' code: not run here (no results/%s/; " \
                  "scripts/authors_cswm.py)" % authors.FOLDER
     fig.suptitle(title, fontsize=11)
-    fig.tight_layout(rect=(0, 0, 1, 0.95 if theirs is not None else 0.92))
+    fig.tight_layout(rect=(0, LEGEND_INCHES / height, 1, 1 - 0.5 / height))
     plots.save(fig, path)
 
 

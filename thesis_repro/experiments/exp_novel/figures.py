@@ -16,6 +16,7 @@ import os
 from typing import Tuple
 
 import matplotlib.pyplot as plt
+from matplotlib import transforms
 from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
 import numpy as np
@@ -31,12 +32,14 @@ from thesis_repro.models.cell_accuracy import STEPS
 SETTINGS = ("moving_goal", "moving_goal_obstacle")
 SETTING_TITLES = {"moving_goal": "moving goal (K = 2)",
                   "moving_goal_obstacle": "moving goal and obstacle (K = 3)"}
+SETTING_SHORT = {"moving_goal": "K = 2", "moving_goal_obstacle": "K = 3"}  # row titles
 SPLIT_LABELS = {"seen": "training placements", "held_out": "held-out placements"}
 SPLIT_STYLES = {"seen": "-", "held_out": "--"}
 SPLIT_SHADES = {"seen": 1.0, "held_out": 0.45}  # bar opacity
-CONTROL_LABELS = {"model_free": "model-free MLP\n(Fig 5.4)",
-                  "model_free_gnn": "model-free GNN\n(Sec 7.2.3)",
-                  "oracle": "oracle: DQN in\nthe true room"}
+CONTROL_LABELS = {"model_free": "model-free\nMLP (Fig 5.4)",
+                  "model_free_gnn": "model-free\nGNN (7.2.3)",
+                  "oracle": "oracle: DQN\nin true room"}
+KIND_TICKS = {"gnn": "GNN", "nn": "NN"}  # a latent-world DQN's tick; its arm is named below
 COLOURS = dict(plots.KIND_COLOURS, model_free="tab:grey", model_free_gnn="tab:purple",
                oracle="tab:green")
 FLOOR_COLOUR = "tab:red"
@@ -97,11 +100,12 @@ def _bar(ax, x, width, number, colour, shade):
 
 def _planning_groups(out_dir, root, setting):
     """`[(tick label, colour, {split: number})]`: each arm's two latent-world DQNs, then
-    the controls."""
-    groups = []
+    the controls; and `[(arm label, its first group)]`."""
+    groups, arm_starts = [], []
     for arm, metrics in _arms(out_dir):
+        arm_starts.append((arm.label, len(groups)))
         for kind in KINDS:
-            groups.append(("%s\n%s" % (plots.LATENT_KIND_LABELS[kind], arm.label), COLOURS[kind],
+            groups.append((KIND_TICKS[kind], COLOURS[kind],
                            {s: _number(metrics, arm.prefix + (setting, PLANNING, kind,
                                                               split_number(s, "success_rate")))
                             for s in SPLITS}))
@@ -111,7 +115,19 @@ def _planning_groups(out_dir, root, setting):
                    for s in SPLITS}
         if any(numbers.values()):
             groups.append((label, COLOURS[agent], numbers))
-    return groups, controls
+    return groups, arm_starts, controls
+
+
+def _arm_names(ax, arm_starts):
+    """Each arm's name under its two latent-world DQNs' ticks, a line over the pair."""
+    below_ticks = transforms.offset_copy(transforms.blended_transform_factory(
+        ax.transData, ax.transAxes), fig=ax.figure, y=-24, units="points")
+    for label, first in arm_starts:
+        ax.plot([first - 0.4, first + 1.4], [0, 0], color="dimgrey", linewidth=0.8,
+                transform=below_ticks, clip_on=False)
+        ax.text(first + 0.5, 0, label, transform=transforms.offset_copy(
+            below_ticks, fig=ax.figure, y=-3, units="points"), ha="center", va="top",
+            fontsize=8)
 
 
 def _floor_lines(ax, controls, setting, number):
@@ -127,20 +143,21 @@ def _floor_lines(ax, controls, setting, number):
 def draw_planning(out_dir, path):
     """Every agent's success from every start, per setting, with the floor as lines."""
     root = os.path.dirname(os.path.abspath(out_dir))
-    fig, axes = plt.subplots(len(SETTINGS), 1, figsize=(12, 4.2 * len(SETTINGS)),
-                             squeeze=False)
+    height = 4.4 * len(SETTINGS) + 1.4
+    fig, axes = plt.subplots(len(SETTINGS), 1, figsize=(9.6, height), squeeze=False)
     for letter, ax, setting in zip("ab", axes[:, 0], SETTINGS):
-        groups, controls = _planning_groups(out_dir, root, setting)
+        groups, arm_starts, controls = _planning_groups(out_dir, root, setting)
         for i, (_, colour, numbers) in enumerate(groups):
             for j, split in enumerate(SPLITS):
                 if numbers[split] is not None:
                     _bar(ax, i - 0.2 + 0.4 * j, 0.4, numbers[split], colour, SPLIT_SHADES[split])
         _floor_lines(ax, controls, setting, "success_rate")
         ax.set_xticks(range(len(groups)))
-        ax.set_xticklabels([g[0] for g in groups], fontsize=7)
+        ax.set_xticklabels([g[0] for g in groups], fontsize=8)
+        _arm_names(ax, arm_starts)
         ax.set_xlim(-0.6, len(groups) - 0.4)
-        ax.set_xlabel("agent (the world it plans in: model and objective arm; the controls)",
-                      fontsize=8)
+        ax.set_xlabel("agent: a DQN in the latent world of a model (its objective arm "
+                      "below), or a control", fontsize=9, labelpad=34)
         ax.set_ylim(0, 1.05)
         ax.set_ylabel("success rate\n(share of start cells reaching the goal)")
         ax.set_title("%s) %s" % (letter, SETTING_TITLES[setting]), fontsize=10)
@@ -155,7 +172,7 @@ def draw_planning(out_dir, path):
     plots.legend_below(fig, handles, labels, ncol=3)
     fig.suptitle("Planning on placements no training episode had, and on seen ones (mean, "
                  "95% interval, seeds as dots)", fontsize=10)
-    fig.tight_layout(rect=(0, 0.13, 1, 0.96))
+    fig.tight_layout(rect=(0, 0.9 / height, 1, 1 - 0.4 / height), h_pad=1.5)
     plots.save(fig, path)
 
 
@@ -218,13 +235,14 @@ def draw_models(out_dir, path):
     root = os.path.dirname(os.path.abspath(out_dir))
     arms = _arms(out_dir)
     rows = [(setting, arm, metrics) for setting in SETTINGS for arm, metrics in arms]
-    fig, axes = plt.subplots(len(rows), 2, figsize=(11, 3.3 * len(rows) + 1.2), squeeze=False)
+    height = 3.3 * len(rows) + 1.2
+    fig, axes = plt.subplots(len(rows), 2, figsize=(9.6, height), squeeze=False)
     letters = iter("abcdefghijklmnopqrstuvwxyz")
     for (setting, arm, metrics), (accuracy, r2) in zip(rows, axes):
         _accuracy_panel(accuracy, metrics, arm.prefix + (setting,), setting,
                         _chance(root, setting))
         _decoupling_panel(r2, metrics, arm.prefix, setting)
-        name = "%s, %s" % (SETTING_TITLES[setting], arm.label.replace("\n", " "))
+        name = "%s, %s" % (SETTING_SHORT[setting], arm.label.replace("\n", " "))
         accuracy.set_title("%s) %s:\nthe agent's cell after k steps" % (next(letters), name),
                            fontsize=9)
         r2.set_title("%s) %s:\neach slot's own object" % (next(letters), name), fontsize=9)
@@ -233,8 +251,10 @@ def draw_models(out_dir, path):
     labels += ["R^2 bars: %s" % plots.LATENT_KIND_LABELS[k] for k in KINDS]
     plots.legend_below(fig, handles, labels, ncol=3)
     fig.suptitle("The latent world models on seen and held-out placements, per objective "
-                 "arm\n(mean, 95% interval; R^2: seeds as dots)", fontsize=10)
-    fig.tight_layout(rect=(0, 1.0 / (3.3 * len(rows) + 1.2), 1, 1 - 0.5 / (3.3 * len(rows) + 1.2)))
+                 "arm\n(K = 2: %s; K = 3: %s; mean, 95%% interval; R^2: seeds as dots)" % (
+                     SETTING_TITLES["moving_goal"].split(" (")[0],
+                     SETTING_TITLES["moving_goal_obstacle"].split(" (")[0]), fontsize=10)
+    fig.tight_layout(rect=(0, 1.0 / height, 1, 1 - 0.5 / height))
     plots.save(fig, path)
 
 

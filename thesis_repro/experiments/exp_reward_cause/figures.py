@@ -29,39 +29,52 @@ def variables_in_order(variables):
                                             if p in ORDER])
 
 
+PANEL_INCHES = 3.0  # one condition's panel
+TICK_INCHES = 1.9  # the variables' names under the bottom panel
+LEGEND_INCHES = 0.5
+
+
 def draw_gradients(out_dir, path):
+    """One panel per condition in one column (the variables' names once, under the
+    bottom panel, which every panel shares), one legend below."""
     mechanism = read_json(os.path.join(out_dir, "metrics.json"))["mechanism"]
     labels = conditions.in_order(mechanism)
-    rows = -(-len(labels) // 2)  # two panels a row
-    fig, axes = plt.subplots(rows, 2, figsize=(12.5, 5.4 * rows), sharey=True, squeeze=False)
-    for ax in axes.flat[len(labels):]:
-        ax.remove()
-    for ax, label in zip(axes.flat, labels):
-        entry = mechanism[label]
-        variables = variables_in_order(entry["norms"])
-        x = np.arange(len(variables))
-        for offset, epoch in enumerate(entry["epochs"]):
-            stats = [entry["norms"][v][epoch] for v in variables]
-            median = np.array([s["median"] for s in stats])
-            spread = np.array([[m - s["min"] for m, s in zip(median, stats)],
-                               [s["max"] - m for m, s in zip(median, stats)]])
-            ax.errorbar(x + 0.15 * (offset - 1.5), median, yerr=spread, fmt="o", ms=3,
-                        capsize=2, label="epoch %s" % epoch if epoch != "0" else
-                        "at initialisation")
-        ax.set_yscale("symlog", linthresh=LINEAR_THRESHOLD)
-        ax.set_xticks(x)
-        ax.set_xticklabels([short_name(v) for v in variables], rotation=90, fontsize=7)
+    height = PANEL_INCHES * len(labels) + TICK_INCHES + LEGEND_INCHES + 0.8
+    fig, axes = plt.subplots(len(labels), 1, figsize=(9.6, height), sharex=True,
+                             sharey=True, squeeze=False)
+    variables = variables_in_order(mechanism[labels[0]]["norms"])  # every condition's GNN
+    for ax, label in zip(axes[:, 0], labels):
+        gradient_panel(ax, mechanism[label], variables)
         ax.set_title("%s (%d GNN%s: seeds x settings)" % (
-            label, entry["gnns"], "" if entry["gnns"] == 1 else "s"), fontsize=10)
-        ax.set_xlabel("variable of the GNN reward model")
-        ax.set_ylabel("gradient norm of Eq 4.2")
-        ax.grid(axis="y", alpha=0.3)
-    plots.legend_outside(axes[0][-1])
+            label, mechanism[label]["gnns"], "" if mechanism[label]["gnns"] == 1 else "s"),
+            fontsize=10)
+    bottom = axes[-1, 0]
+    bottom.set_xticks(np.arange(len(variables)))
+    bottom.set_xticklabels([short_name(v) for v in variables], rotation=90, fontsize=8)
+    bottom.set_xlabel("variable of the GNN reward model (Eq 4.3-4.5, input to output)")
+    plots.figure_legend(fig, axes[:1, 0], ncol=4)
     fig.suptitle("The gradient of the reward loss (Eq 4.2, whole training set) on each "
                  "variable of the GNN reward model:\nmedian over seeds and settings, bars "
-                 "min-max; symlog axis, so an exact 0 shows as 0", fontsize=11)
-    fig.tight_layout(rect=(0, 0, 1, 0.96))
+                 "min-max; symlog axis, so an exact 0 shows as 0", fontsize=10)
+    fig.tight_layout(rect=(0, LEGEND_INCHES / height, 1, 1 - 0.6 / height))
     plots.save(fig, path)
+
+
+def gradient_panel(ax, entry, variables):
+    """The median gradient norm of each variable, bars min-max, one colour per probe epoch
+    (each a little to the side of the variable's tick)."""
+    x = np.arange(len(variables))
+    for offset, epoch in enumerate(entry["epochs"]):
+        stats = [entry["norms"][v][epoch] for v in variables]
+        median = np.array([s["median"] for s in stats])
+        spread = np.array([[m - s["min"] for m, s in zip(median, stats)],
+                           [s["max"] - m for m, s in zip(median, stats)]])
+        ax.errorbar(x + 0.15 * (offset - 1.5), median, yerr=spread, fmt="o", ms=3,
+                    capsize=2, label="epoch %s" % epoch if epoch != "0" else
+                    "at initialisation")
+    ax.set_yscale("symlog", linthresh=LINEAR_THRESHOLD)
+    ax.set_ylabel("gradient norm of Eq 4.2")
+    ax.grid(alpha=0.3)
 
 
 FIGURES = {"fig_reward_gradients": draw_gradients}
