@@ -85,7 +85,11 @@ def main(argv=None):
         with sigterm_raises_terminated():
             if args.cluster is not None and not args.plot_only:  # before any work
                 from thesis_repro.experiments.common import cluster
-                cluster.connect(args.cluster)
+                from thesis_repro.progress import Progress
+                if args.seeds is None:
+                    cluster.connect(args.cluster, log=Progress())
+                else:  # the seeds' drivers join it, each in a process of its own
+                    cluster.check_reachable(args.cluster)
             if args.seeds is not None:
                 sweep(args)
             elif args.sweep_member:

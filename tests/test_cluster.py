@@ -9,6 +9,7 @@ stopped at the end.
 import dataclasses
 import json
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -33,9 +34,9 @@ def ray_cluster():
 
 def _driver(argv, **kwargs):
     """The driver in a process of its own (Ray joins a cluster once per process)."""
+    kwargs.setdefault("stdout", subprocess.PIPE)
     return subprocess.Popen([sys.executable, os.path.join(REPOSITORY, "run_experiments.py")]
-                            + argv, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                            cwd=REPOSITORY, **kwargs)
+                            + argv, stderr=subprocess.STDOUT, cwd=REPOSITORY, **kwargs)
 
 
 def _without_timings(tree):
@@ -124,6 +125,68 @@ def test_a_signal_ends_a_cluster_run_with_the_drivers_one_line_alone(ray_cluster
     assert "interrupted; the results folders are as they were" in tail, printed[-3000:]
     assert "Unhandled error" not in printed and "Traceback" not in printed, printed[-3000:]
     assert "*** SIG" not in printed, printed[-3000:]  # Ray's C++ signal dump
+
+
+# Ray's GCS drops a node whose raylet died after this many failed health checks, 3 s
+# apart (Ray 2.7.2's default is 5): a window wide enough for the test to join it meanwhile.
+SLOW_TO_DROP = dict(os.environ, RAY_health_check_failure_threshold="12")
+
+
+def _printed_when(process, path, texts, timeout=240):
+    """Wait until the output file `path` of `process` holds each of `texts`; all it
+    printed."""
+    deadline = time.time() + timeout
+    while time.time() < deadline and process.poll() is None:
+        if all(text in path.read_text() for text in texts):
+            return path.read_text()
+        time.sleep(0.5)
+    return path.read_text()
+
+
+def _failure(printed):
+    """The lines of the driver's one message of failure (from its `error:` on)."""
+    return printed[printed.rindex("run_experiments.py: error: "):].strip().splitlines()
+
+
+def test_a_sweep_whose_raylets_die_names_each_seed_in_a_line_and_a_rerun_waits_out_the_dead(
+        tmp_path):
+    """D1: the raylets die under a seed sweep's drivers: one line per seed, naming how,
+    keeping the units; no traceback, no colour codes. D2: the same command again while the
+    cluster still lists the dead nodes: it waits for Ray to drop them, then joins a live
+    node (Ray's C++ core would end it: "Failed to get the system config from raylet")."""
+    argv = ["--experiment", "5.2.1", "--quick", "--seeds", "1-2", "--out",
+            str(tmp_path / "results")]  # 8 units a seed on 2 CPUs: some are queued
+    with local_cluster.started(env=SLOW_TO_DROP) as own:  # its own: its raylets are killed
+        log = tmp_path / "first.log"
+        with open(str(log), "w") as out:
+            first = _driver(argv + ["--cluster", own.address], stdout=out)
+        _printed_when(first, log, ["(_task pid="])  # a unit runs on a node
+        for pid in own.processes():
+            if "raylet/raylet" in local_cluster.command_line(pid):
+                os.kill(pid, signal.SIGKILL)  # this test's cluster's, by their ids
+        first.wait(timeout=120)
+        printed = log.read_text()
+        assert first.returncode == 2, printed[-3000:]
+        assert "Traceback" not in printed and "\x1b[" not in printed, printed[-3000:]
+        failure = _failure(printed)
+        failed = [re.match(r"(?:run_experiments.py: error: )?seed (\d) failed: ", line)
+                  for line in failure]  # a line a seed that had units left
+        assert all(failed) and failure[0].startswith("run_experiments.py: error: "), failure
+        assert sorted({m.group(1) for m in failed}) == sorted(m.group(1) for m in failed)
+        assert all("are kept" in line for line in failure), failure
+        assert any("the raylet of this driver's node (node " in line for line in failure), \
+            failure  # (a driver that Ray's core ended names only its status)
+        local_cluster.add_node(own, SLOW_TO_DROP)
+        log = tmp_path / "again.log"
+        with open(str(log), "w") as out:
+            again = _driver(argv + ["--cluster", own.address], stdout=out)
+        waited = _printed_when(again, log, ["unit(s) to run on the Ray cluster"],
+                               timeout=180)
+        again.terminate()  # joined a live node: its units are another test's matter
+        again.wait(timeout=120)
+    assert "whose raylet is dead: waiting up to" in waited, waited[-3000:]
+    assert "unit(s) to run on the Ray cluster" in waited, waited[-3000:]
+    assert "Failed to get the system config" not in waited, waited[-3000:]
 
 
 def test_a_cluster_that_does_not_answer_is_refused_in_one_line_before_any_work(
@@ -286,13 +349,26 @@ def test_the_seeds_drivers_run_at_once_and_a_failed_one_is_named_with_its_last_l
     script = ("import sys, time; print('start', flush=True); time.sleep(%s); "
               "print('end'); sys.exit(%d)")
     ended = []
-    with pytest.raises(UsageError, match=r"^seed 2 failed \(end\)$"):
+    with pytest.raises(UsageError, match=r"^seed 2 failed: its driver ended with status 3 "
+                                         r"without a line of its own \(its last: end\)"):
         drivers.run_all({"seed 1": [sys.executable, "-c", script % (1.5, 0)],
                          "seed 2": [sys.executable, "-c", script % (0.5, 3)]}, ended.append)
     assert ended == ["seed 1"]
     lines = capfd.readouterr().out.splitlines()
     assert lines.index("seed 2 | start") < lines.index("seed 1 | end")  # at once
     assert lines.index("seed 1 | start") < lines.index("seed 2 | end")
+
+
+def test_a_failed_driver_is_named_by_its_own_line_of_failure_not_by_what_ray_printed_after():
+    from thesis_repro.experiments.common import drivers
+    tail = ["[   7s] 8 unit(s) to run", "run_experiments.py: error: unit a failed on the "
+            "cluster: ...", "2026-12-25 WARNING worker.py:2058 -- Raylet is terminated.",
+            "    [state-dump]"]
+    assert drivers.cause(tail, 2) == "unit a failed on the cluster: ..."
+    ended = drivers.cause(tail[:1] + ["  ", ""], 1)  # Ray's core ended it, blank lines last
+    assert ended.startswith("its driver ended with status 1 without a line of its own (its "
+                            "last: [   7s] 8 unit(s) to run); its finished units are kept")
+    assert "(its last: no output)" in drivers.cause([], 1)
 
 
 def test_a_run_without_cluster_does_not_import_ray(quick_5_2_1):

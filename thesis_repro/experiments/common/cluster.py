@@ -36,18 +36,25 @@ from thesis_repro.experiments.common import UsageError
 
 RETRIES = 3  # times Ray runs a unit again whose worker or node died (Ray's max_retries)
 REACH_SECONDS = 5.0  # how long the driver waits for a cluster's address to answer
+# How long the driver waits for the cluster to drop a node of this machine whose raylet
+# died: Ray's GCS lists it as alive until its health checks fail (about 30 s in Ray 2.7.2),
+# and a driver that joins it meanwhile is ended by Ray's C++ core ("Failed to get the
+# system config from raylet because it is dead", exit 1).
+DEAD_NODE_SECONDS = 90.0
 BOOKKEEPING = ".units"  # a staging folder's unit files: the driver's alone (units.UNITS)
 WORK_ROOT = "thesis_repro-units"  # under a node's temporary folder: the tasks' folders
 
 
-def connect(address):
+def connect(address, log=None):
     """Join the Ray cluster at `address` (`auto`, `host:port` or `ray://host:port`), its
-    workers in this process's numerics mode.
+    workers in this process's numerics mode; first wait (`log` says so) while the cluster
+    still lists a node of this machine whose raylet is dead.
 
     Raises:
-      UsageError: in one line, before any work, when nothing answers there.
+      UsageError: in one line, before any work, when nothing answers there, or when the
+        dead node is still listed after `DEAD_NODE_SECONDS`.
     """
-    _check_reachable(address)
+    check_reachable(address)
     # A task cancelled on Ctrl-C or SIGTERM is one the run gave up: Ray's "Unhandled error"
     # lines about it, printed as the driver exits, would follow the driver's own one line.
     os.environ.setdefault("RAY_IGNORE_UNHANDLED_ERRORS", "1")
@@ -56,6 +63,8 @@ def connect(address):
     handlers = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
     import ray
     mode = "0" if portable_numerics.is_on() else "1"  # TF's default (native) is 1
+    if not address.startswith("ray://"):  # (a Ray Client joins no raylet of this machine)
+        _wait_for_dead_nodes(address, log or (lambda message: None))
     try:
         ray.init(address=address, log_to_driver=True, ignore_reinit_error=True,
                  runtime_env={"env_vars": {portable_numerics.VARIABLE: mode}})
@@ -67,6 +76,58 @@ def connect(address):
         raise UsageError("--cluster %s: no Ray cluster answers there (%s); start one with "
                          "`ray start --head` or give its address, e.g. auto, host:6379 or "
                          "ray://host:10001" % (address, first_line(error)))
+
+
+def _wait_for_dead_nodes(address, log):
+    """Return once no node of this machine that the cluster lists as alive has a dead
+    raylet (ray.init may join any of them), waiting up to `DEAD_NODE_SECONDS`."""
+    deadline, said = time.time() + DEAD_NODE_SECONDS, False
+    while True:
+        dead = dead_local_nodes(address)
+        if not dead:
+            return
+        if time.time() > deadline:
+            raise UsageError(
+                "--cluster %s still lists %s of this machine whose raylet is dead (after "
+                "%.0f s); run the same command again once `ray status` no longer shows it"
+                % (address, " and ".join(dead), DEAD_NODE_SECONDS))
+        if not said:
+            log("the cluster still lists %s of this machine whose raylet is dead: waiting "
+                "up to %.0f s for Ray to drop it" % (" and ".join(dead), DEAD_NODE_SECONDS))
+            said = True
+        time.sleep(1.0)
+
+
+def dead_local_nodes(address):
+    """The nodes (`'node <id> at <ip>'`) that the cluster at `address` lists as alive,
+    whose raylet socket lies on this machine but accepts no connection."""
+    import ray
+    from ray._private import services
+    state = ray._private.state.GlobalState()
+    gcs = services.canonicalize_bootstrap_address_or_die(
+        None if address == "auto" else address)
+    state._initialize_global_state(services._get_gcs_client_options(gcs))
+    try:
+        return ["node %s at %s" % (node["NodeID"][:8], node["NodeManagerAddress"])
+                for node in state.node_table() if node["Alive"]
+                and not _answers(node["RayletSocketName"])]
+    finally:
+        state.disconnect()
+
+
+def _answers(socket_path):
+    """Whether a raylet's socket accepts a connection; True for one that is not on this
+    machine (its file is not here: another machine's node)."""
+    if not os.path.exists(socket_path):
+        return True
+    probe = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
+    try:
+        probe.connect(socket_path)
+        return True
+    except OSError:
+        return False
+    finally:
+        probe.close()
 
 
 ANSI = re.compile(r"\x1b\[[0-9;]*[A-Za-z]")  # a terminal's colour codes, as Ray's log lines have
@@ -105,7 +166,7 @@ def _address(address):
     return host, port
 
 
-def _check_reachable(address):
+def check_reachable(address):
     """A `host:port` address that does not accept a connection, or where something other
     than a gRPC server answers, is refused at once (Ray itself would wait for minutes)."""
     if address == "auto":
@@ -269,28 +330,51 @@ def imap(jobs, staging, inputs):
     as each finishes; the tasks still running are cancelled on any end (Ctrl-C, an error).
 
     All tasks are submitted at once: Ray queues them for the cluster's free CPUs.
+
+    Raises:
+      UsageError: in one line, when a unit's node or worker was lost for good, naming it.
     """
     import ray
+    here = "node %s at %s" % (ray.get_runtime_context().get_node_id()[:8],
+                              ray.util.get_node_ip_address())  # while its raylet answers
     archives = tuple((folder, ray.put(data)) for folder, data in ship(staging, inputs))
     task = ray.remote(num_cpus=1, max_retries=RETRIES)(_task)
     running = {task.remote(job, staging, archives): job for job in jobs}
+    finished = 0
     try:
         while running:
-            done, _ = ray.wait(list(running), num_returns=1)
-            job = running.pop(done[0])
+            job = None
             try:
+                done, _ = ray.wait(list(running), num_returns=1)
+                job = running[done[0]]
                 reply = ray.get(done[0])
             except ray.exceptions.RayTaskError:  # the unit's own error, as on a local worker
                 raise
             except ray.exceptions.RayError as error:  # its node or worker was lost for good
-                raise UsageError(
-                    "unit %s failed on the cluster (%s: %s); the finished units are kept: "
-                    "when the cluster has its nodes back, run the same command again to "
-                    "resume" % (job.name, error.__class__.__name__, plain(first_line(error))))
+                names = [job.name] if job else sorted(j.name for j in running.values())
+                raise UsageError(lost(error, names, here, finished))
+            del running[done[0]]
+            finished += 1
             yield job, reply
     finally:
         for reference in running:
-            ray.cancel(reference, force=True)
+            try:
+                ray.cancel(reference, force=True)
+            except Exception:  # (its raylet may be gone: nothing is left to cancel there)
+                pass
+
+
+def lost(error, names, here, finished):
+    """The one line for units the cluster lost for good: which, how (the driver's own
+    node `here`, when its raylet died), and that the `finished` units are kept."""
+    import ray
+    how = ("the raylet of this driver's node (%s) died" % here
+           if isinstance(error, ray.exceptions.LocalRayletDiedError) else
+           plain(first_line(error)))
+    return ("%s failed on the cluster: %s (%s); the %d unit(s) finished in this run are "
+            "kept: when the cluster has its nodes back, run the same command again to "
+            "resume" % (", ".join("unit " + n for n in names), how,
+                        error.__class__.__name__, finished))
 
 
 def _task(job, staging, archives):

@@ -13,12 +13,13 @@ from thesis_repro.experiments.common import UsageError
 from thesis_repro.experiments.common.cluster import plain
 
 POLL_SECONDS = 1.0
+ERROR = "run_experiments.py: error: "  # how a driver's one line of failure begins
 
 
 def _relay(label, stream, lock, tail):
     for raw in iter(stream.readline, b""):
         line = plain(raw.decode(errors="replace").rstrip("\n"))  # no colour codes
-        tail[:] = (tail + [line])[-3:]
+        tail[:] = (tail + [line])[-20:]
         with lock:
             sys.stdout.write("%s | %s\n" % (label, line))
             sys.stdout.flush()
@@ -31,7 +32,7 @@ def run_all(commands, finished):
     sent SIGTERM, which they end like Ctrl-C (their finished units kept), and waited for.
 
     Raises:
-      UsageError: naming each process that failed, with its last line.
+      UsageError: a line for each process that failed, naming it and its cause (`cause`).
     """
     lock, tails, relays, processes = threading.Lock(), {}, [], {}
     try:
@@ -45,10 +46,11 @@ def run_all(commands, finished):
         failed, running = [], dict(processes)
         while running:
             for label in [name for name, p in running.items() if p.poll() is not None]:
-                if running.pop(label).returncode == 0:
+                code = running.pop(label).returncode
+                if code == 0:
                     finished(label)
                 else:
-                    failed.append(label)
+                    failed.append((label, code))
             time.sleep(POLL_SECONDS)
     finally:
         for process in processes.values():
@@ -59,5 +61,17 @@ def run_all(commands, finished):
         for relay in relays:
             relay.join(timeout=5)
     if failed:
-        raise UsageError("; ".join("%s failed (%s)" % (label, (tails[label] or ["no output"])[-1])
-                                   for label in failed))
+        raise UsageError("\n".join("%s failed: %s" % (label, cause(tails[label], code))
+                                    for label, code in failed))
+
+
+def cause(tail, code):
+    """Why a driver failed, from its last lines `tail` and exit status `code`: its own line
+    of failure where it printed one (Ray may print more after it); else (Ray's core ended
+    it) its status and last line that is not blank."""
+    errors = [line[len(ERROR):] for line in tail if line.startswith(ERROR)]
+    if errors:
+        return errors[-1]
+    last = ([line.strip() for line in tail if line.strip()] or ["no output"])[-1]
+    return ("its driver ended with status %d without a line of its own (its last: %s); "
+            "its finished units are kept: run the same command again to resume" % (code, last))

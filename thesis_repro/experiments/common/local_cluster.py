@@ -63,9 +63,16 @@ class Cluster:
         return cluster_processes(self.folder, self.client_port)
 
 
+def add_node(cluster, env=None):
+    """One more node (one CPU, loopback) joins `cluster`."""
+    subprocess.run(RAY + ["start", "--address", cluster.address] + NODE, check=True,
+                   stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env)
+
+
 @contextlib.contextmanager
-def started():
-    """A two-node Ray cluster on this machine, stopped (its processes alone) at the end.
+def started(env=None):
+    """A two-node Ray cluster on this machine, stopped (its processes alone) at the end;
+    `env` the environment of its processes (Ray reads its settings there, `RAY_<name>`).
     Ray puts the machine's own interface address in place of 127.0.0.1 (traffic stays on
     the machine); the head's Ray Client server gets a free port of its own instead of
     Ray's fixed 10001."""
@@ -76,10 +83,10 @@ def started():
         subprocess.run(RAY + ["start", "--head", "--port", str(port), "--temp-dir", folder,
                               "--include-dashboard", "false", "--ray-client-server-port",
                               str(client_port)] + NODE, check=True,
-                       stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-        subprocess.run(RAY + ["start", "--address", address] + NODE, check=True,
-                       stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-        yield Cluster(address=address, folder=folder, client_port=client_port)
+                       stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env)
+        cluster = Cluster(address=address, folder=folder, client_port=client_port)
+        add_node(cluster, env)
+        yield cluster
     finally:
         for pid in cluster_processes(folder, client_port):
             try:
