@@ -3,6 +3,8 @@ import json
 import os
 import re
 import shutil
+import subprocess
+import sys
 
 import pytest
 
@@ -542,3 +544,23 @@ def test_a_damaged_file_is_named_by_the_claim_that_cannot_read_it(tmp_path, caps
                            "--out", str(tmp_path / "out")])
     assert "cannot read %s" % damaged in err
     assert err.count("(") == err.count(")")
+
+
+def test_the_ledger_and_every_readme_are_read_from_the_stored_results_without_tensorflow():
+    """Reading results is plain Python: in a fresh process the ledger's claims and reruns
+    are evaluated and every README rendered (and found current), and neither TF nor
+    Sonnet nor graph_nets was imported."""
+    script = "\n".join([
+        "import sys",
+        "from thesis_repro import claims, readmes",
+        "from thesis_repro.claims import ledger, reruns",
+        "stored = %r" % STORED,
+        "ledger.record(claims.rows(stored)); reruns.record(stored)",
+        "assert readmes.stale(stored, readmes.ledger_of(stored)) == []",
+        "print(sorted(m for m in ('tensorflow', 'sonnet', 'graph_nets') if m in sys.modules))"])
+    done = subprocess.run([sys.executable, "-c", script], cwd=ROOT, stdout=subprocess.PIPE,
+                          stderr=subprocess.STDOUT)
+    printed = done.stdout.decode()
+    assert done.returncode == 0, printed[-3000:]
+    assert printed.strip().splitlines()[-1] == "[]", printed[-3000:]
+

@@ -813,7 +813,7 @@ def _experiment_of(module):
                  and p.startswith("exp_")), None)
 
 
-def test_experiments_are_leaves_and_scripts_import_only_shared_modules():
+def test_experiments_are_leaves_and_scripts_and_the_reporting_import_only_shared_modules():
     crossing = []
     for path in glob.glob(os.path.join(ROOT, "thesis_repro", "experiments", "exp_*", "*.py")):
         own = os.path.basename(os.path.dirname(path))
@@ -823,9 +823,27 @@ def test_experiments_are_leaves_and_scripts_import_only_shared_modules():
         for path in glob.glob(os.path.join(ROOT, folder, "*.py")):
             crossing += ["%s imports %s" % (os.path.relpath(path, ROOT), m)
                          for m in _imported_modules(path) if _experiment_of(m)]
+    for path in glob.glob(os.path.join(ROOT, "thesis_repro", "claims", "*.py")) + [
+            os.path.join(ROOT, "thesis_repro", "readmes.py")]:
+        crossing += ["%s imports %s" % (os.path.relpath(path, ROOT), m)
+                     for m in _imported_modules(path) if _experiment_module(m)]
     assert crossing == []
     assert _experiment_of("thesis_repro.experiments.exp_5_2_1.figures") == "exp_5_2_1"
     assert _experiment_of("thesis_repro.experiments.maze_training") is None
+    assert _experiment_module("thesis_repro.experiments.maze_training")
+    assert not _experiment_module("thesis_repro.experiments.common.json_files")
+    assert not _experiment_module("thesis_repro.experiments.RECORDS")
+
+
+def _experiment_module(module):
+    """Whether a dotted module name is one of the experiments' own modules (an `exp_*`
+    package or a module of `experiments/` beside them), not what they share (`common`,
+    the registry of `experiments/__init__.py`)."""
+    parts = module.split(".")
+    if parts[:2] != ["thesis_repro", "experiments"] or len(parts) < 3 or parts[2] == "common":
+        return False
+    folder = os.path.join(ROOT, "thesis_repro", "experiments", parts[2])
+    return os.path.isdir(folder) or os.path.isfile(folder + ".py")
 
 
 def _unmapped(block, paths):

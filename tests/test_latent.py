@@ -13,7 +13,7 @@ from thesis_repro.models import ranking
 from thesis_repro.models.contrastive import contrastive_terms
 from thesis_repro.models.latent import LatentWorldModel
 from thesis_repro.models.ranking import ranking_metrics
-from thesis_repro.models.representation import affine_r2, count_clusters, variance_shares
+from thesis_repro.representation import affine_r2, count_clusters, variance_shares
 from thesis_repro.sessions import session_config
 
 TINY = dataclasses.replace(configs.LATENT, hidden_size=16, extractor_channels=4, batch_size=16)

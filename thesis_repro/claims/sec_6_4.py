@@ -1,11 +1,11 @@
 """Sec 6.4: the state representations learned from pixels (5.2.3, five seeds)."""
 import numpy as np
 
+from thesis_repro import stored_keys
 from thesis_repro.claims import sources as src
 from thesis_repro.claims.ledger import NOT_SUPPORTED, PARTLY, SUPPORTED, Claim, Reading, by_seeds
 from thesis_repro.claims.stored import Count, MissingEvidence, Stat, Threshold, per_seed, seed_stat
-from thesis_repro.experiments import latent_training
-from thesis_repro.models.representation import affine_r2, principal_components
+from thesis_repro.representation import affine_r2, principal_components
 
 TITLE = "State representation learning"
 CELLS = 25  # Environment 2's 5x5 room
@@ -17,7 +17,7 @@ NO_GAIN = 0.10  # ... within 10% of the kept epoch's loss
 LEARNED = 0.01  # a reward MSE over every (cell, action) below this has learned Eq 5.2
 
 
-agent_r2 = latent_training.SUMMARISED["agent_slot_affine_r2"]  # of one unit's metrics
+agent_r2 = stored_keys.LATENT_TRAINING["agent_slot_affine_r2"]  # of one unit's metrics
 
 
 def agent_slot_r2(kind):

@@ -1,6 +1,6 @@
 """The stored files the claims read, and the readings several sections share."""
 from thesis_repro import statistics
-from thesis_repro.experiments import latent_planning, maze_training, shapes_training
+from thesis_repro import stored_keys
 from thesis_repro.claims.stored import Count, Stat, lookup
 
 SWEEP_5_2_1 = "seeds/summary_5.2.1.json"  # 5.2.1 over seeds 1-5 (the seed sweep)
@@ -54,9 +54,9 @@ def seed_one_5_2_1(stored, key):
 
 def planned(stored, name, kind, number):
     """A 5.2.4 number over its five seeds (a `Stat`): `number` of its `over_seeds`, read in
-    each unit where `latent_planning.SUMMARISED_KEYS` says the unit holds it."""
+    each unit where `stored_keys.LATENT_PLANNING` says the unit holds it."""
     return stored.over_seeds(name, "%s/%s" % (kind, number),
-                             latent_planning.SUMMARISED_KEYS[number])
+                             stored_keys.LATENT_PLANNING[number])
 
 
 REWARD_5_2_2 = "episode_end/reward/5.2.2/metrics.json"  # seed 1 under the old episode end
@@ -75,7 +75,7 @@ def run_key_5_2_2(key):
 def run_key_5_2_1(key):
     """Where 5.2.1's metrics.json holds a number its seed summary names `setting/kind/number`."""
     setting, kind, number = key.split("/")
-    return "%s/%s/%s" % (setting, kind, maze_training.SUMMARISED_KEYS[number])
+    return "%s/%s/%s" % (setting, kind, stored_keys.MAZE_TRAINING[number])
 
 
 def at_key(run, key_of):
@@ -85,10 +85,10 @@ def at_key(run, key_of):
 
 def e_reading(data, key):
     """Read E's summary number `variant/name` from an E run's metrics as the summary does
-    (`shapes_training.summarised`); None where the run lacks it (a run before the misses)."""
+    (`stored_keys.shapes_ranking`); None where the run lacks it (a run before the misses)."""
     variant, name = key.split("/")
     scores = data[variant]
-    return shapes_training.summarised(sorted(scores["ranking"], key=int))[name](scores)
+    return stored_keys.shapes_ranking(sorted(scores["ranking"], key=int))[name](scores)
 
 
 # The seed summaries whose seed 1 is a committed seed-1 command rerun (5.2.1 and 5.2.2 on

@@ -13,7 +13,7 @@ import time
 
 import numpy as np
 
-from thesis_repro import configs, seeding, statistics
+from thesis_repro import configs, seeding, statistics, stored_keys
 from thesis_repro.agents import DQNAgent, train
 from thesis_repro.envs.minigrid import MiniGridMaze
 from thesis_repro.experiments import latent_models
@@ -143,19 +143,7 @@ def plan_in_room(room, model, config, seed, streams, label, log, summary_dir):
                           training_seconds=seconds)
 
 
-# Number over seeds -> where one unit's scores hold it (claims/ reads both).
-SUMMARISED_KEYS = {
-    "reaches_target": "reaches_target",
-    "optimal_path": "optimal_path",
-    "every_start_success_rate": "every_start/success_rate",
-    "every_start_optimal_path_rate": "every_start/optimal_path_rate",
-    "greedy_optimal_share": "greedy_optimal_share",
-    "value_mae": "value_mae",
-    "return_gap_mean_absolute": "return_gap/mean_absolute",
-    "return_gap_last_mean_absolute": "return_gap/last_mean_absolute",
-    "reward_model_mse": "reward_model/mse",
-    "goal_moves_predicted_terminal": "reward_model/target_exact_rate",
-}
+SUMMARISED_KEYS = stored_keys.LATENT_PLANNING  # claims/ reads it too
 SUMMARISED = json_files.readers(SUMMARISED_KEYS)
 
 

@@ -11,7 +11,7 @@ import os
 
 import numpy as np
 
-from thesis_repro import configs, seeding, statistics
+from thesis_repro import configs, seeding, statistics, stored_keys
 from thesis_repro.envs.experience import gather
 from thesis_repro.envs.minigrid import TILE, MiniGridMaze
 from thesis_repro.experiments import latent_models
@@ -20,7 +20,7 @@ from thesis_repro.experiments.latent_models import checkpoint_dir, unit_name
 from thesis_repro.models.cell_accuracy import cell_accuracies
 from thesis_repro.models.latent import TERMS, LatentWorldModel
 from thesis_repro.models.ranking import ranking_metrics
-from thesis_repro.models.representation import affine_r2, count_clusters, variance_shares
+from thesis_repro.representation import affine_r2, count_clusters, variance_shares
 from thesis_repro.progress import Progress
 
 
@@ -154,20 +154,7 @@ def analysed(job, model, env, train, held_out):
                 held_out_reward_mse=float(np.mean(np.square(rewards - held_out["rewards"]))))
 
 
-SUMMARISED = {  # number over seeds -> how to read it from one seed's metrics
-    "hits_at_1": lambda m: m["held_out_ranking"]["hits_at_1"],
-    "mrr": lambda m: m["held_out_ranking"]["mrr"],
-    "held_out_reward_mse": lambda m: m["held_out_reward_mse"],
-    "distinct_latent_points": lambda m: m["distinct_latent_points"],
-    "agent_slot_affine_r2": lambda m: m["agent_cell_affine_r2"][m["agent_slot"]],
-    "smallest_variance_share": lambda m: min(m["variance_share"]),
-    "one_step_accuracy": lambda m: m["cell_accuracy"]["one_step"]["all_slots"],
-    "one_step_agent_slot_accuracy": lambda m: m["cell_accuracy"]["one_step"]["agent_slot"],
-    **{"k%d_accuracy" % k: (lambda m, k=k: m["cell_accuracy"]["k_step"][str(k)]["all_slots"])
-       for k in (5, 10)},
-    **{"k%d_agent_slot_accuracy" % k: (
-        lambda m, k=k: m["cell_accuracy"]["k_step"][str(k)]["agent_slot"]) for k in (5, 10)},
-}
+SUMMARISED = stored_keys.LATENT_TRAINING  # number over seeds -> its reader
 
 
 def summary_over_seeds(per_seed, config):

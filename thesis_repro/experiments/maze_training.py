@@ -14,7 +14,7 @@ from typing import Dict, Tuple
 
 import numpy as np
 
-from thesis_repro import configs, seeding, statistics
+from thesis_repro import configs, seeding, statistics, stored_keys
 from thesis_repro.envs import LAYOUTS, Maze, random_layout
 from thesis_repro.envs.experience import every_transition, gather, save_buffer
 from thesis_repro.experiments.common import json_files
@@ -200,15 +200,7 @@ def make_model_folders(folder):
         os.makedirs(os.path.join(folder, sub), exist_ok=True)
 
 
-# Number over seeds -> where one model's metrics hold it (summary.md; claims/ reads both).
-SUMMARISED_KEYS = {
-    "test_transition_mse": "test_set/transition/mse",
-    "test_reward_mse": "test_set/reward/mse",
-    "test_transition_exact_rate": "test_set/transition/exact_rate",
-    "test_reward_exact_rate": "test_set/reward/exact_rate",
-    "test_reward_on_target": "test_set/reward/target_exact_rate",
-    "maze_transition_exact_rate": "fig_5_5_maze/transition/exact_rate",
-}
+SUMMARISED_KEYS = stored_keys.MAZE_TRAINING  # summary.md; claims/ reads it too
 SUMMARISED = json_files.readers(SUMMARISED_KEYS)
 
 

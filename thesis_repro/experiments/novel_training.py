@@ -30,7 +30,7 @@ from thesis_repro.models.cell_accuracy import accuracy, rollout_accuracies
 from thesis_repro.models.evaluation import reward_scores
 from thesis_repro.models.latent import LatentWorldModel
 from thesis_repro.models.ranking import ranking_metrics
-from thesis_repro.models.representation import affine_r2
+from thesis_repro.representation import affine_r2
 from thesis_repro.progress import Progress
 
 OBJECTS = ("agent", "goal", "obstacle")  # the K = 3 setting's; K = 2 has the first two

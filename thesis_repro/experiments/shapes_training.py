@@ -17,13 +17,13 @@ from typing import Tuple
 
 import numpy as np
 
-from thesis_repro import configs, seeding, statistics
+from thesis_repro import configs, seeding, statistics, stored_keys
 from thesis_repro.envs.experience import gather
 from thesis_repro.envs.shapes import TILE, ByteImages, Shapes
 from thesis_repro.experiments.common.jobs import Job
 from thesis_repro.models.latent import LatentWorldModel
 from thesis_repro.models import ranking
-from thesis_repro.models.representation import affine_r2, explained_by_groups
+from thesis_repro.representation import affine_r2, explained_by_groups
 from thesis_repro.progress import Progress
 
 
@@ -202,28 +202,7 @@ def score_ranking(job, model, log):
     return ranking
 
 
-def summarised(ks):
-    """Number over seeds -> how to read it from one variant's metrics: Hits@1 and MRR after
-    each of the `ks` steps (the C-SWM paper's Table 1), the misses and how many of them
-    share their state after k steps with another episode, the weakest slot's hold on its
-    object (Fig E.4) and the epoch kept."""
-    readers = {}
-    for k in ks:
-        readers["hits_at_1_k%s" % k] = lambda m, k=k: m["ranking"][k]["hits_at_1"]
-        readers["mrr_k%s" % k] = lambda m, k=k: m["ranking"][k]["mrr"]
-        readers["missed_k%s" % k] = lambda m, k=k: _misses(m["ranking"][k])
-        readers["missed_sharing_their_state_k%s" % k] = \
-            lambda m, k=k: m["ranking"][k].get("missed_sharing_their_state")
-    readers["weakest_slot_affine_r2"] = lambda m: min(
-        s["object_position_affine_r2"] for s in m["slots"])
-    readers["best_epoch"] = lambda m: m["best_epoch"]
-    return readers
-
-
-def _misses(scores):
-    """How many episodes missed at one k; None for a run from before E stored them."""
-    missed = scores.get("missed_episodes")
-    return None if missed is None else len(missed)
+summarised = stored_keys.shapes_ranking  # the numbers --seeds summarises
 
 
 TABLE_1 = ("hits_at_1_k", "mrr_k")  # the numbers the C-SWM paper prints with a "±"

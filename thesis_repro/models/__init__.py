@@ -15,7 +15,6 @@ Trained models:
 Scores:
   evaluation.py        beyond MSE: agent/static split, rounding accuracy
   ranking.py           Hits@1 and MRR (C-SWM's eval.py)
-  representation.py    slots against true cells: affine R^2, variance shares, clusters
   numerics.py          a fingerprint of how this machine rounds (run records)
 
 This file gives `make_models(kind, ...)` and `KINDS`, the two model kinds compared.

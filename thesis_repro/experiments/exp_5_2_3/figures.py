@@ -12,10 +12,9 @@ import os
 
 import numpy as np
 
-from thesis_repro import plots
+from thesis_repro import plots, representation
 from thesis_repro.experiments.common.json_files import read_json
 from thesis_repro.experiments.common.output_folders import draw_figures
-from thesis_repro.models import representation
 
 plt = plots.plt
 SLOT_COLOURS = ("tab:orange", "tab:purple", "tab:cyan", "tab:olive", "tab:pink")
