@@ -229,6 +229,17 @@ def test_a_claim_whose_file_lacks_its_number_fails_with_the_claims_id(tmp_path):
         claims.rows(str(root))
 
 
+def test_a_truncated_run_file_is_named_first_as_the_file_that_cannot_be_read(tmp_path):
+    root = copy_of(tmp_path, "seeds/summary_5.2.2.json", "5.2.2/metrics.json")
+    path = root / "5.2.2" / "metrics.json"
+    path.write_text(path.read_text()[:500])  # cut off, as by a full disk
+    with pytest.raises(ledger.ClaimError, match=r"\(5\.2\.2\): cannot read .*/5\.2\.2/"
+                       r"metrics\.json \(.*\); rerun the experiment that writes it$") as caught:
+        claims.rows(str(root))
+    said = str(caught.value)
+    assert said.count("(") == said.count(")") and "summary_5.2.2" not in said, said
+
+
 def test_a_claim_whose_file_is_missing_is_not_run_and_says_which(tmp_path):
     rows = {r.claim.id: r for r in claims.rows(str(copy_of(tmp_path, SWEEP, RUN)))}
     assert rows["6.2c"].verdict == ledger.SUPPORTED
