@@ -39,6 +39,21 @@ def _driver(argv, **kwargs):
                             + argv, stderr=subprocess.STDOUT, cwd=REPOSITORY, **kwargs)
 
 
+def _parent(pid):
+    try:
+        with open("/proc/%d/stat" % pid) as handle:
+            return int(handle.read().rsplit(")", 1)[1].split()[1])
+    except (OSError, IndexError, ValueError):
+        return None
+
+
+def _tasks_of(cluster):
+    """The pids of the Ray workers running a unit on `cluster`'s nodes (its raylets'
+    children), not another cluster's."""
+    own = set(cluster.processes())
+    return [p for p in local_cluster.processes_under("ray::_task") if _parent(p) in own]
+
+
 def _without_timings(tree):
     if isinstance(tree, dict):
         return {k: _without_timings(v) for k, v in tree.items() if "seconds" not in k}
@@ -83,7 +98,7 @@ def test_a_worker_killed_mid_unit_runs_its_unit_again_and_the_run_ends_equal(
                        ray_cluster.address])
     killed, deadline = None, time.time() + 120
     while killed is None and time.time() < deadline and process.poll() is None:
-        running = [p for p in local_cluster.processes_under("ray::_task") if p != process.pid]
+        running = _tasks_of(ray_cluster)
         if running:
             time.sleep(1.0)  # into the unit
             os.kill(running[0], signal.SIGKILL)
@@ -113,7 +128,7 @@ def test_a_signal_ends_a_cluster_run_with_the_drivers_one_line_alone(ray_cluster
                        ray_cluster.address])
     deadline, sent = time.time() + 120, False
     while not sent and time.time() < deadline and process.poll() is None:
-        if [p for p in local_cluster.processes_under("ray::_task") if p != process.pid]:
+        if _tasks_of(ray_cluster):
             time.sleep(1.0)
             process.send_signal(signum)  # the driver this test started, by its id
             sent = True
@@ -148,6 +163,7 @@ def _failure(printed):
     return printed[printed.rindex("run_experiments.py: error: "):].strip().splitlines()
 
 
+@pytest.mark.xdist_group("test_cluster::ray_cluster")  # one cluster's tasks at a time
 def test_a_sweep_whose_raylets_die_names_each_seed_in_a_line_and_a_rerun_waits_out_the_dead(
         tmp_path):
     """D1: the raylets die under a seed sweep's drivers: one line per seed, naming how,
