@@ -119,13 +119,20 @@ def test_a_worker_killed_mid_unit_runs_its_unit_again_and_the_run_ends_equal(
         assert os.listdir(str(fresh / "tensorboard" / variant))
 
 
+def _signals_as_at_a_terminal():
+    """In the driver's process before it starts: SIGINT as a terminal's foreground job has
+    it. A test process started in the background of a shell without job control ignores
+    SIGINT, and a child inherits that (POSIX), so its Ctrl-C would never arrive."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 @pytest.mark.parametrize("signum, code", [(signal.SIGTERM, 143), (signal.SIGINT, 130)])
 def test_a_signal_ends_a_cluster_run_with_the_drivers_one_line_alone(ray_cluster, tmp_path,
                                                                     signum, code):
     """SIGTERM and Ctrl-C on a `--cluster` run, once a unit runs on a node: the driver's
     line and exit code, as on local workers; no Ray signal dump, no "Unhandled error"."""
     process = _driver(["--experiment", "E", "--quick", "--out", str(tmp_path), "--cluster",
-                       ray_cluster.address])
+                       ray_cluster.address], preexec_fn=_signals_as_at_a_terminal)
     deadline, sent = time.time() + 120, False
     while not sent and time.time() < deadline and process.poll() is None:
         if _tasks_of(ray_cluster):
