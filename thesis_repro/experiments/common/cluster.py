@@ -83,7 +83,10 @@ def _wait_for_dead_nodes(address, log):
     raylet (ray.init may join any of them), waiting up to `DEAD_NODE_SECONDS`."""
     deadline, said = time.time() + DEAD_NODE_SECONDS, False
     while True:
-        dead = dead_local_nodes(address)
+        try:
+            dead = dead_local_nodes(address)
+        except Exception:  # the node table cannot be read: ray.init answers in one line
+            return
         if not dead:
             return
         if time.time() > deadline:
